@@ -1,0 +1,1 @@
+"""What is stated: the ontology, garment files and importers, bodies, the RDF store."""

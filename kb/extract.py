@@ -1,0 +1,110 @@
+"""Garment files and outfits as RDF quads in ``graph/asserted``, in the vocabulary of
+``docs/architecture.md`` (IRIs from ``kb.namespaces.instance``; lengths in metres)."""
+
+from __future__ import annotations
+
+from pyoxigraph import Literal, NamedNode, Quad
+
+from kb.namespaces import OWL, RDF, RDFS, Graphs, g, instance
+from kb.outfit import Outfit
+from kb.pattern import GarmentFile
+
+TYPE = NamedNode(RDF + "type")
+LABEL = NamedNode(RDFS + "label")
+INDIVIDUAL = NamedNode(OWL + "NamedIndividual")
+
+
+def garment_file_quads(gf: GarmentFile) -> list[Quad]:
+    """Garments, patterns, edges, seams and anchors of one garment file, under ``id/<source>/``."""
+    return _file_quads(gf, first_seam=0)
+
+
+def outfit_quads(outfit: Outfit) -> list[Quad]:
+    """An outfit: its garments instantiated under ``id/<outfit name>/``, ``isDressedAfter`` pairs
+    and one ``g:OrderOverride`` node per overridden pattern pair."""
+    quads, seams = [], 0
+    for gf in outfit.garments.values():
+        quads += _file_quads(gf, seams)
+        seams += len(gf.stitches)
+    node = instance("outfit", outfit.name)
+    add = _adder(quads)
+    add(node, TYPE, g("Outfit"))
+    add(node, TYPE, INDIVIDUAL)
+    add(node, LABEL, Literal(outfit.name))
+    if outfit.body is not None:
+        add(node, g("body"), Literal(outfit.body))
+    for local in outfit.garments:
+        add(node, g("hasGarment"), instance(outfit.name, local))
+    for a, b in outfit.dressed_after:
+        add(instance(outfit.name, a), g("isDressedAfter"), instance(outfit.name, b))
+    for k, o in enumerate(outfit.overrides):
+        override = instance("outfit", outfit.name, "override", str(k))
+        add(override, TYPE, g("OrderOverride"))
+        add(override, g("afterPattern"), instance(outfit.name, *o.after))
+        add(override, g("beforePattern"), instance(outfit.name, *o.before))
+        add(override, g("inOutfit"), node)
+    return quads
+
+
+def _adder(quads: list[Quad]):
+    def add(s, p, o) -> None:
+        quads.append(Quad(s, p, o, Graphs.ASSERTED))
+    return add
+
+
+def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
+    quads: list[Quad] = []
+    add = _adder(quads)
+    pattern_iri, edge_iri = {}, {}
+    for garment in gf.garments:
+        node = instance(gf.source, garment.name)
+        add(node, TYPE, g("Garment"))
+        add(node, TYPE, INDIVIDUAL)
+        add(node, LABEL, Literal(garment.name))
+        add(node, g("sourceFile"), Literal(gf.path))
+        if garment.type:
+            add(node, TYPE, g(garment.type))
+        for name in garment.panels:
+            pattern = pattern_iri[name] = instance(gf.source, garment.name, name)
+            add(node, g("hasPart"), pattern)
+            add(pattern, g("isPartOf"), node)
+    for name, panel in gf.panels.items():
+        pattern = pattern_iri[name]
+        add(pattern, TYPE, g("ClothPattern"))
+        add(pattern, TYPE, INDIVIDUAL)
+        add(pattern, LABEL, Literal(name))
+        add(pattern, g("vertexCount"), Literal(len(panel.vertices)))
+        for i, edge in enumerate(panel.edges):
+            e = edge_iri[name, i] = NamedNode(f"{pattern.value}/edge/{i}")
+            add(pattern, g("hasEdge"), e)
+            add(e, TYPE, g("Edge"))
+            add(e, g("edgeIndex"), Literal(i))
+            add(e, g("startVertex"), Literal(edge.start))
+            add(e, g("endVertex"), Literal(edge.end))
+            add(e, g("curvature"), Literal(edge.curvature.kind))
+            add(e, g("length"), Literal(edge.length(panel.vertices)))
+            if edge.label:
+                add(e, LABEL, Literal(edge.label))
+        if panel.anchor:
+            a = NamedNode(f"{pattern.value}/anchor")
+            add(pattern, g("hasAnchor"), a)
+            add(a, TYPE, g("Anchor"))
+            add(a, g("anchorFeaturePoint"), g(panel.anchor.feature_point))
+            add(a, g("anchorSegment"), g(panel.anchor.segment))
+            add(a, g("anchorU"), Literal(float(panel.anchor.position[0])))
+            add(a, g("anchorV"), Literal(float(panel.anchor.position[1])))
+            add(a, g("upU"), Literal(float(panel.anchor.up[0])))
+            add(a, g("upV"), Literal(float(panel.anchor.up[1])))
+            add(g(panel.anchor.feature_point), g("liesOn"), pattern)
+    sewn = set()
+    for k, stitch in enumerate(gf.stitches, start=first_seam):
+        seam = instance(gf.source, "seam", str(k))
+        add(seam, TYPE, g("Seam"))
+        add(seam, g("seamSide"), edge_iri[stitch.a])
+        add(seam, g("seamSide"), edge_iri[stitch.b])
+        a, b = pattern_iri[stitch.a[0]], pattern_iri[stitch.b[0]]
+        if a != b:
+            sewn |= {(a, b), (b, a)}
+    for a, b in sorted(sewn, key=lambda pair: (pair[0].value, pair[1].value)):
+        add(a, g("isDirectlySewedWith"), b)
+    return quads

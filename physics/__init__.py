@@ -1,0 +1,1 @@
+"""What it looks like: bodies, segment hulls, distance field, meshing, pre-positioning, cloth."""

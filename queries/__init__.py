@@ -1,0 +1,1 @@
+"""How it is asked: the SPARQL library (.rq files) and the runner over a store or an endpoint."""

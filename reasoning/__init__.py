@@ -1,0 +1,1 @@
+"""What follows: HermiT/Pellet through owlready2, closure, defaults with overrides, layers, SHACL."""

@@ -1,0 +1,1 @@
+"""seamantic: a knowledge base for virtual garments. The front door: the CLI and the pipeline."""

@@ -1,0 +1,5 @@
+import sys
+
+from seamantic.cli import main
+
+sys.exit(main())

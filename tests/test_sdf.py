@@ -1,0 +1,62 @@
+"""The grid signed distance field against trimesh's exact signed distance."""
+
+import time
+
+import numpy as np
+import pytest
+import trimesh
+
+from physics.body import body_from_spec
+from physics.sdf import SDF, cache_dir
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return body_from_spec("mannequin:M").mesh
+
+
+@pytest.fixture(scope="module")
+def sdf(mesh, tmp_path_factory):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SEAMANTIC_CACHE", str(tmp_path_factory.mktemp("cache")))
+        start = time.perf_counter()
+        field = SDF.from_mesh(mesh, spacing=0.01)
+        print(f"SDF 1 cm: {field.values.shape} in {time.perf_counter() - start:.1f} s")
+        start = time.perf_counter()
+        again = SDF.from_mesh(mesh, spacing=0.01)
+        assert time.perf_counter() - start < 1.0 and np.array_equal(again.values, field.values)
+        assert len(list(cache_dir().glob("*.npz"))) == 1
+    return field
+
+
+@pytest.fixture(scope="module")
+def near(mesh):
+    """2000 points within 2 cm of the surface and the surface normal they stand on."""
+    points, faces = trimesh.sample.sample_surface(mesh, 2000, seed=1)
+    offset = np.random.default_rng(1).uniform(-0.02, 0.02, (2000, 1))
+    return points + offset * mesh.face_normals[faces], mesh.face_normals[faces]
+
+
+def test_distance_matches_the_exact_signed_distance(sdf, mesh, near):
+    points, _ = near
+    exact = -trimesh.proximity.signed_distance(mesh, points)  # trimesh: positive inside
+    error = np.abs(sdf.distance(points) - exact)
+    print(f"SDF error at 1 cm: mean {1000 * error.mean():.2f} mm, max {1000 * error.max():.2f} mm")
+    assert error.mean() < 0.002 and error.max() < 0.01
+    assert sdf.values.dtype == np.float32
+    assert np.all(sdf.origin <= mesh.bounds[0] - 0.1 + 1e-9)
+
+
+def test_sign_far_from_the_surface(sdf):
+    inside = sdf.distance(np.array([[0.0, 1.1, 0.0]]))[0]  # the middle of the waist
+    outside = sdf.distance(np.array([[0.0, 1.1, 0.25]]))[0]  # 10 cm in front of it
+    assert inside < -0.05 and outside > 0.05
+
+
+def test_gradient_is_the_surface_normal(sdf, near):
+    points, normals = near
+    g = sdf.gradient(points)
+    assert np.allclose(np.linalg.norm(g, axis=1), 1.0, atol=1e-6)
+    dots = np.einsum("ij,ij->i", g, normals)
+    print(f"gradient . normal: median {np.median(dots):.4f}, 5th percentile {np.percentile(dots, 5):.4f}")
+    assert np.median(dots) > 0.99 and np.percentile(dots, 5) > 0.9
