@@ -12,13 +12,9 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull
 
+from kb.anatomy import FEATURE_POINTS
 from kb.errors import InputError
 
-FEATURE_POINTS = (
-    "neckBack", "neckFront", "rightNeck", "leftNeck", "leftUpperArm", "rightUpperArm",
-    "leftNipple", "rightNipple", "waistGirthPoint", "waistToHipPointRight", "waistToHipPointLeft",
-)
-"""The paper's body feature points (individuals of ``g:BodyFeaturePoint``)."""
 
 PARTS = ("body", "left_arm", "right_arm", "left_leg", "right_leg")
 """The parts of a GarmentCode segmentation; ``body`` is the trunk with neck and head."""

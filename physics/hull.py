@@ -13,24 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT, HULLS
 from physics.body import Body
 
-HULLS = ("neck", "leftArm", "rightArm", "torso", "leftLeg", "rightLeg", "bothLegs", "torsoAndLegs")
-"""The paper's body segment hulls (individuals of ``g:BodySegmentHull``)."""
-
-_TORSO_POINTS = ("neckBack", "neckFront", "leftNipple", "rightNipple", "waistGirthPoint",
-                 "waistToHipPointRight", "waistToHipPointLeft")
-FEATURE_POINTS_ON_SEGMENT: dict[str, tuple[str, ...]] = {
-    "neck": ("neckBack", "neckFront", "rightNeck", "leftNeck"),
-    "leftArm": ("leftUpperArm",),
-    "rightArm": ("rightUpperArm",),
-    "torso": _TORSO_POINTS,
-    "leftLeg": ("waistToHipPointLeft",),
-    "rightLeg": ("waistToHipPointRight",),
-    "bothLegs": ("waistToHipPointLeft", "waistToHipPointRight", "waistGirthPoint"),
-    "torsoAndLegs": _TORSO_POINTS,
-}
-"""The paper's Table 1: ``featurePointsOnSegment``, hull -> feature points."""
 
 _UP = np.array([0.0, 1.0, 0.0])
 _FRONT = np.array([0.0, 0.0, 1.0])
