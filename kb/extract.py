@@ -19,6 +19,12 @@ def garment_file_quads(gf: GarmentFile) -> list[Quad]:
     return _file_quads(gf, first_seam=0)
 
 
+def pattern_iris(gf: GarmentFile) -> dict[str, NamedNode]:
+    """The IRI of each panel of a garment file: ``id/<source>/<garment>/<panel>``."""
+    return {name: instance(gf.source, garment.name, name)
+            for garment in gf.garments for name in garment.panels}
+
+
 def outfit_quads(outfit: Outfit) -> list[Quad]:
     """An outfit: its garments instantiated under ``id/<outfit name>/``, ``isDressedAfter`` pairs
     and one ``g:OrderOverride`` node per overridden pattern pair."""
@@ -55,7 +61,7 @@ def _adder(quads: list[Quad]):
 def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
     quads: list[Quad] = []
     add = _adder(quads)
-    pattern_iri, edge_iri = {}, {}
+    pattern_iri, edge_iri = pattern_iris(gf), {}
     for garment in gf.garments:
         node = instance(gf.source, garment.name)
         add(node, TYPE, g("Garment"))
@@ -65,7 +71,7 @@ def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
         if garment.type:
             add(node, TYPE, g(garment.type))
         for name in garment.panels:
-            pattern = pattern_iri[name] = instance(gf.source, garment.name, name)
+            pattern = pattern_iri[name]
             add(node, g("hasPart"), pattern)
             add(pattern, g("isPartOf"), node)
     for name, panel in gf.panels.items():

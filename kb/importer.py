@@ -5,7 +5,7 @@ Re-importing a source (a garment file's stem, an outfit's name) replaces what it
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +18,12 @@ from kb.garmentcode import parse_garment, read_json
 from kb.library import library_garments, library_outfits
 from kb.namespaces import ID, Graphs, g, instance
 from kb.outfit import parse_outfit
+from kb.pattern import GarmentFile
 from kb.store import GarmentStore
+
+Enrich = Callable[[GarmentFile], list[Quad]]
+"""A plug-in that derives more quads from each parsed garment file (the pipeline's geometry step
+writes ``isLyingOn`` into ``graph/geometry`` this way). It may raise ``InputError``."""
 
 LIBRARY = "library"
 """The path word that stands for every bundled garment and outfit."""
@@ -34,24 +39,27 @@ class ImportReport:
     stitches: int
 
 
-def import_paths(store: GarmentStore, paths: Iterable[str | Path]) -> list[ImportReport]:
+def import_paths(store: GarmentStore, paths: Iterable[str | Path],
+                 enrich: Enrich | None = None) -> list[ImportReport]:
     """Import files, folders (recursive ``*.json``; other JSON files are skipped) or ``library``.
 
-    All files are parsed first; on any error an ``InputError`` is raised and the store is unchanged.
+    All files are parsed (and enriched) first; on any error an ``InputError`` is raised and the store
+    is unchanged. What an earlier import of the same sources wrote, enrichment included, is replaced.
     """
     reports, quads, sources, outfits = [], [], {}, set()
     for path, named in tqdm(_files(paths), desc="import", unit="file", disable=None, leave=False):
         data = read_json(path)
         if "pattern" in data:
             gf = parse_garment(data, path)
-            source, new = gf.source, garment_file_quads(gf)
+            source, new = gf.source, garment_file_quads(gf) + (enrich(gf) if enrich else [])
             report = ImportReport(str(path), [x.name for x in gf.garments], len(gf.panels),
                                   len(gf.stitches))
         elif isinstance(data.get("seamantic"), dict) and "outfit" in data["seamantic"]:
             outfit = parse_outfit(data, path)
-            source, new = outfit.name, outfit_quads(outfit)
-            outfits.add(outfit.name)
             gfs = outfit.garments.values()
+            source, new = outfit.name, outfit_quads(outfit)
+            new += [q for gf in gfs for q in (enrich(gf) if enrich else [])]
+            outfits.add(outfit.name)
             report = ImportReport(str(path), list(outfit.garments), sum(len(x.panels) for x in gfs),
                                   sum(len(x.stitches) for x in gfs))
         elif named:
@@ -97,8 +105,9 @@ def _source(node: NamedNode) -> str | None:
 
 
 def _stated_by(store: GarmentStore, sources: set[str], outfits: set[str]) -> set[Quad]:
-    """The asserted quads that earlier imports of these sources wrote, found by walking from their
-    garments and outfit nodes through nodes of the same source (quads touching them included)."""
+    """The quads that earlier imports of these sources wrote, found by walking the asserted graph from
+    their garments and outfit nodes through nodes of the same source (quads touching them included),
+    plus what enrichment derived about those nodes (``graph/geometry``)."""
     keys = {instance(s).value[len(ID):] for s in sources}
     roots = {q.subject for q in store.store.quads_for_pattern(None, TYPE, g("Garment"), Graphs.ASSERTED)
              if _source(q.subject) in keys}
@@ -115,4 +124,6 @@ def _stated_by(store: GarmentStore, sources: set[str], outfits: set[str]) -> set
                 if isinstance(other, NamedNode) and other not in seen and other.value.startswith(prefixes):
                     seen.add(other)
                     todo.append(other)
+    for node in seen:
+        old.update(store.store.quads_for_pattern(node, None, None, Graphs.GEOMETRY))
     return old
