@@ -1,0 +1,247 @@
+"""XPBD cloth solver (small steps, Jacobi projection with mass splitting) on Taichi.
+
+Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps over the distance
+constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
+``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
+the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
+found through the spatial hash (built once per substep); then the ``post_collision_passes`` (the
+hook for the semantic layering); then Coulomb friction against the body and the velocity update. Units: metres, seconds, kilograms.
+"""
+
+
+import sys
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import taichi as ti
+from tqdm import tqdm
+
+from physics.cloth.collision import SpatialHash
+from physics.cloth.model import ClothModel
+from physics.cloth.state import ClothState
+
+V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
+F1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
+I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
+I2 = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
+I4 = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
+F4 = ti.types.ndarray(dtype=ti.math.vec4, ndim=1)
+GRID = ti.types.ndarray(dtype=ti.f32, ndim=3)
+
+
+@ti.func
+def body_distance(grid: ti.template(), origin, inv_h, p):
+    """Trilinear signed distance (m) and its gradient at ``p``, as ``vec4(gradient, distance)``."""
+    res = ti.math.ivec3(grid.shape[0], grid.shape[1], grid.shape[2])
+    u = (p - origin) * inv_h
+    inside = ti.math.clamp(u, 0.0, ti.cast(res - 1, ti.f32))
+    base = ti.math.clamp(ti.cast(ti.floor(inside), ti.i32), 0, res - 2)
+    f = inside - ti.cast(base, ti.f32)
+    d = 0.0
+    g = ti.math.vec3(0.0)
+    for ox, oy, oz in ti.static(ti.ndrange(2, 2, 2)):
+        wx = f[0] if ox else 1.0 - f[0]
+        wy = f[1] if oy else 1.0 - f[1]
+        wz = f[2] if oz else 1.0 - f[2]
+        c = grid[base[0] + ox, base[1] + oy, base[2] + oz]
+        d += wx * wy * wz * c
+        g += c * ti.math.vec3((1.0 if ox else -1.0) * wy * wz, (1.0 if oy else -1.0) * wx * wz,
+                              (1.0 if oz else -1.0) * wx * wy)
+    return ti.math.vec4(g * inv_h, d + (u - inside).norm() / inv_h)
+
+
+@ti.func
+def project_out(grid: ti.template(), origin, inv_h, thickness, p):
+    """``p`` moved out of the body to ``thickness`` along the SDF gradient; ``w`` = the push (m)."""
+    s = body_distance(grid, origin, inv_h, p)
+    out = ti.math.vec4(p, 0.0)
+    gn = s.xyz.norm()
+    if s.w < thickness and gn > 1e-9:
+        push = thickness - s.w
+        out = ti.math.vec4(p + push * s.xyz / gn, push)
+    return out
+
+
+@ti.kernel
+def _predict(x: V3, v: V3, x_prev: V3, inv_mass: F1, lam_d: F1, lam_b: V3, push: F1,
+             gravity: ti.math.vec3, dt: ti.f32, damping: ti.f32):
+    for i in range(x.shape[0]):
+        x_prev[i] = x[i]
+        push[i] = 0.0
+        if inv_mass[i] > 0.0:
+            v[i] = v[i] * ti.max(0.0, 1.0 - damping * dt) + gravity * dt
+            x[i] += v[i] * dt
+    for c in range(lam_d.shape[0]):
+        lam_d[c] = 0.0
+    for c in range(lam_b.shape[0]):
+        lam_b[c] = ti.math.vec3(0.0)
+
+
+@ti.kernel
+def _project(x: V3, inv_mass: F1, push: F1,
+             dist_idx: I2, dist_rest: F1, dist_alpha: F1, dist_seam: I1, dist_wsum: F1, n_dist: ti.i32,
+             lam_d: F1, imp_d: V3,
+             bend_idx: I4, bend_coef: F4, bend_wsum: F1, n_bend: ti.i32, bend_alpha: ti.f32,
+             lam_b: V3, imp_b: V3,
+             vd_ptr: I1, vd_con: I1, vd_sign: F1, vb_ptr: I1, vb_con: I1, vb_coef: F1,
+             grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, thickness: ti.f32,
+             seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
+    for c in range(n_dist):  # distance constraints: |xa - xb| = rest
+        ab = dist_idx[c]
+        d = x[ab[0]] - x[ab[1]]
+        length = d.norm()
+        rest = dist_rest[c] * (seam_scale if dist_seam[c] else 1.0)
+        at = dist_alpha[c] * inv_dt2
+        dl = -relaxation * (length - rest + at * lam_d[c]) / (dist_wsum[c] + at)
+        lam_d[c] += dl
+        imp_d[c] = dl * d / length if length > 1e-9 else ti.math.vec3(0.0)
+    for c in range(n_bend):  # isometric bending: the edge's curvature vector = 0
+        ids, k = bend_idx[c], bend_coef[c]
+        cv = k[0] * x[ids[0]] + k[1] * x[ids[1]] + k[2] * x[ids[2]] + k[3] * x[ids[3]]
+        at = bend_alpha * inv_dt2
+        dl = -(cv + at * lam_b[c]) / (bend_wsum[c] + at)
+        lam_b[c] += dl
+        imp_b[c] = dl
+    for i in range(x.shape[0]):  # gather each vertex's corrections, then keep it out of the body
+        dp = ti.math.vec3(0.0)
+        for e in range(vd_ptr[i], vd_ptr[i + 1]):
+            dp += vd_sign[e] * imp_d[vd_con[e]]
+        for e in range(vb_ptr[i], vb_ptr[i + 1]):
+            dp += vb_coef[e] * imp_b[vb_con[e]]
+        out = project_out(grid, origin, inv_h, thickness, x[i] + inv_mass[i] * dp)
+        x[i] = out.xyz
+        push[i] = ti.max(push[i], out.w)
+
+
+@ti.kernel
+def _apply_contacts(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.math.vec3,
+                    inv_h: ti.f32, thickness: ti.f32):
+    for i in range(x.shape[0]):
+        if hits[i] > 0.0:
+            out = project_out(grid, origin, inv_h, thickness, x[i] + dp[i] / hits[i])
+            x[i] = out.xyz
+            push[i] = ti.max(push[i], out.w)
+
+
+@ti.kernel
+def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ti.math.vec3, inv_h: ti.f32,
+            friction: ti.f32, dt: ti.f32, motion: ti.f32) -> ti.i32:
+    moving = 0
+    for i in range(x.shape[0]):
+        if push[i] > 0.0:  # Coulomb friction: tangential motion limited by friction * normal push
+            g = body_distance(grid, origin, inv_h, x[i]).xyz
+            if g.norm() > 1e-9:
+                n = g.normalized()
+                dx = x[i] - x_prev[i]
+                tang = dx - dx.dot(n) * n
+                tl = tang.norm()
+                if tl > 1e-12:
+                    x[i] -= tang * ti.min(1.0, friction * push[i] / tl)
+        v[i] = (x[i] - x_prev[i]) / dt
+        if v[i].norm() * dt > motion:
+            moving += 1
+    return moving
+
+
+@dataclass
+class DrapeResult:
+    """How a run ended: ``steps`` taken, ``stopped_by`` ("static" or "step_limit"), ``seconds`` of
+    simulated time and ``wall_s`` of wall time."""
+
+    steps: int
+    stopped_by: str
+    seconds: float
+    wall_s: float
+
+
+PostCollisionPass = Callable[["ClothSolver", ClothState], None]
+
+
+class ClothSolver:
+    """Steps a :class:`ClothModel`'s :class:`ClothState`.
+
+    Args:
+        dt: step (frame) length, s. ``substeps`` XPBD substeps per step, ``iterations`` Jacobi
+            sweeps per substep.
+        gravity: m/s². ``seam_ramp``: seconds over which seam gaps close.
+        self_collision: cloth–cloth and self contacts through the spatial hash.
+        relaxation: over-relaxation of the Jacobi distance-constraint sweeps (1 = none).
+        post_collision_passes: callables ``pass(solver, state)`` run every substep after the
+            contacts and before friction (e.g. a semantic layering pass reading ``model.layer``).
+    """
+
+    def __init__(self, model: ClothModel, dt: float = 1 / 60, substeps: int = 10, iterations: int = 10,
+                 gravity: tuple[float, float, float] = (0.0, -9.81, 0.0), seam_ramp: float = 0.5,
+                 self_collision: bool = True, post_collision_passes: list[PostCollisionPass] | None = None,
+                 relaxation: float = 1.5):
+        self.relaxation = float(relaxation)
+        self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
+        self.gravity = ti.math.vec3(*gravity)
+        self.seam_ramp = float(seam_ramp)
+        self.hash = SpatialHash(model) if self_collision else None
+        self.post_collision_passes: list[PostCollisionPass] = list(post_collision_passes or [])
+        self.time = 0.0
+        self.steps = 0
+        n_dist, n_bend = max(model.n_dist, 1), max(model.n_bend, 1)
+        self.lam_d, self.imp_d = ti.ndarray(ti.f32, n_dist), ti.Vector.ndarray(3, ti.f32, n_dist)
+        self.lam_b, self.imp_b = ti.Vector.ndarray(3, ti.f32, n_bend), ti.Vector.ndarray(3, ti.f32, n_bend)
+        self.push = ti.ndarray(ti.f32, model.n)
+        self.moving = model.n
+
+    def seam_scale(self) -> float:
+        """Current seam rest length as a fraction of the initial gap (1 → 0 over the ramp)."""
+        return max(0.0, 1.0 - self.time / self.seam_ramp) if self.seam_ramp > 0 else 0.0
+
+    def step(self, state: ClothState, motion_threshold: float = 1e-4) -> int:
+        """Advance one step of ``dt``; returns how many vertices moved more than ``motion_threshold``
+        metres in it."""
+        m, h = self.model, self.dt / self.substeps
+        inv_h = 1.0 / m.sdf_spacing
+        for _ in range(self.substeps):
+            _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
+                     self.gravity, h, m.material.damping)
+            scale = self.seam_scale()
+            if self.hash is not None:
+                self.hash.build(state.x)
+            for it in range(self.iterations):
+                _project(state.x, m.inv_mass, self.push,
+                         m.dist_idx, m.dist_rest, m.dist_alpha, m.dist_seam, m.dist_wsum, m.n_dist,
+                         self.lam_d, self.imp_d,
+                         m.bend_idx, m.bend_coef, m.bend_wsum, m.n_bend, m.bend_alpha, self.lam_b, self.imp_b,
+                         m.vd_ptr, m.vd_con, m.vd_sign, m.vb_ptr, m.vb_con, m.vb_coef,
+                         m.sdf_values, m.sdf_origin, inv_h, m.thickness, scale, 1.0 / (h * h), self.relaxation)
+                if self.hash is not None:
+                    last = it == self.iterations - 1
+                    self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0)
+                    _apply_contacts(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
+                                    m.sdf_origin, inv_h, m.thickness)
+            for post in self.post_collision_passes:
+                post(self, state)
+            self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,
+                                  inv_h, m.material.friction, h, motion_threshold * h / self.dt)
+            self.time += h
+        self.steps += 1
+        return self.moving
+
+    def run(self, state: ClothState, max_steps: int = 600, motion_threshold: float = 1e-4,
+            static_fraction: float = 0.99, static_steps: int = 3,
+            on_step: Callable[[int, ClothState], None] | None = None) -> DrapeResult:
+        """Step until static — at least ``static_fraction`` of the vertices move less than
+        ``motion_threshold`` m per step, for ``static_steps`` steps in a row, once the seams are
+        closed — or until ``max_steps``. ``on_step(step, state)`` is called after every step."""
+        start, calm = time.perf_counter(), 0
+        stopped_by = "step_limit"
+        bar = tqdm(total=max_steps, desc="drape", unit="step", disable=not sys.stderr.isatty())
+        for k in range(max_steps):
+            moving = self.step(state, motion_threshold)
+            bar.update()
+            if on_step is not None:
+                on_step(k, state)
+            calm = calm + 1 if moving <= (1.0 - static_fraction) * self.model.n else 0
+            if calm >= static_steps and self.seam_scale() == 0.0:
+                stopped_by = "static"
+                break
+        bar.close()
+        return DrapeResult(self.steps, stopped_by, self.time, time.perf_counter() - start)

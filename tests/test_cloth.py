@@ -1,0 +1,127 @@
+"""The Taichi cloth solver: drape on a sphere, seams, materials, cloth–cloth contact, layers, outputs."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from kb.errors import InputError
+from physics.cloth import ClothModel, ClothSolver, ClothState
+from physics.export import export_garments
+from physics.metrics import edges_through_body, measure, penetration_percent, seam_gap_p95
+from physics.sdf import SDF
+
+RADIUS = 0.15
+
+
+@pytest.fixture(scope="module")
+def sphere() -> SDF:
+    """Exact signed distance of a sphere of radius 0.15 m at the origin, on a 1 cm grid."""
+    h, half = 0.01, 0.45
+    axis = np.arange(-half, half + h / 2, h)
+    x, y, z = np.meshgrid(axis, axis, axis, indexing="ij")
+    return SDF(np.full(3, -half), h, (np.sqrt(x**2 + y**2 + z**2) - RADIUS).astype(np.float32))
+
+
+def square(n: int, size: float, y: float, x0: float = 0.0, z0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """A flat ``n`` × ``n`` vertex grid of side ``size`` m at height ``y``, centred at (x0, z0)."""
+    u = np.linspace(-size / 2, size / 2, n)
+    gx, gz = np.meshgrid(u + x0, u + z0, indexing="ij")
+    vertices = np.column_stack([gx.ravel(), np.full(n * n, y), gz.ravel()])
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    return vertices, np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+
+
+def drape(vertices, triangles, sdf, seams=np.zeros((0, 2)), garment=None, material="cotton",
+          max_steps=300, **solver):
+    n = len(vertices)
+    garment = np.zeros(n) if garment is None else garment
+    model = ClothModel(vertices, triangles, seams, garment, np.zeros(n), sdf, material=material)
+    state = ClothState(model)
+    result = ClothSolver(model, substeps=6, iterations=8, **solver).run(state, max_steps=max_steps)
+    return model, state, result
+
+
+def test_square_drapes_on_sphere_and_stops_static(sphere, tmp_path):
+    v, t = square(17, 0.5, RADIUS + 0.02)
+    model, state, result = drape(v, t, sphere)
+    m = measure(model, state, trimesh.creation.icosphere(4, RADIUS))
+    assert result.stopped_by == "static" and result.steps < 300
+    assert not m.nan
+    assert m.penetrating_percent <= 1.0
+    assert m.edges_through_body == 0
+    x = state.positions()
+    assert x[:, 1].min() < 0.0  # the rim hangs below the equator
+    paths = export_garments(tmp_path, x, model.triangles, model.garment_id, model.layers(), names=["square"])
+    assert [p.name for p in paths] == ["square.obj", "square.ply", "square.glb"]
+    back = trimesh.load(tmp_path / "square.ply", process=False)
+    assert back.vertices.shape == x.shape and np.allclose(back.vertices, x, atol=1e-6)
+    assert back.visual.vertex_colors.shape == (len(x), 4)
+
+
+def test_two_squares_sewn_along_an_edge_close_the_seam(sphere):
+    left, t = square(11, 0.2, RADIUS + 0.03, x0=-0.12)
+    right, _ = square(11, 0.2, RADIUS + 0.03, x0=0.12)
+    v = np.vstack([left, right])
+    seams = np.column_stack([np.arange(110, 121), 121 + np.arange(11)])  # left's +x edge to right's -x edge
+    assert np.allclose(np.linalg.norm(v[seams[:, 0]] - v[seams[:, 1]], axis=1), 0.04)
+    model, state, result = drape(v, np.vstack([t, t + 121]), sphere, seams=seams, seam_ramp=0.4)
+    assert result.stopped_by == "static"
+    assert seam_gap_p95(state.positions(), seams) < 3.0
+    assert penetration_percent(state.positions(), sphere) <= 1.0
+
+
+def test_denim_sags_less_than_knit(sphere):
+    v, t = square(17, 0.5, RADIUS + 0.02)
+    sag = {}
+    for material in ("denim", "knit"):
+        _, state, _ = drape(v, t, sphere, material=material, max_steps=100, self_collision=False)
+        sag[material] = RADIUS - state.positions()[:, 1].mean()
+    assert sag["denim"] < sag["knit"] - 0.005
+
+
+def test_stacked_cloths_do_not_pass_through_each_other(sphere):
+    lower, t = square(17, 0.4, RADIUS + 0.02)
+    upper, _ = square(17, 0.4, RADIUS + 0.035)
+    v = np.vstack([lower, upper])
+    garment = np.repeat([0, 1], len(lower))
+    model, state, result = drape(v, np.vstack([t, t + len(lower)]), sphere, garment=garment, max_steps=200)
+    x = state.positions()
+    radius = np.linalg.norm(x, axis=1)
+    top = np.linalg.norm(x[:, [0, 2]], axis=1) < 0.08  # the cap of the sphere, where both lie
+    gap = radius[top & (garment == 1)].mean() - radius[top & (garment == 0)].mean()
+    assert gap > 0.7 * model.thickness
+    assert penetration_percent(x, sphere) <= 1.0
+
+
+def test_layer_field_can_be_updated_between_steps(sphere):
+    v, t = square(9, 0.3, RADIUS + 0.02)
+    n = len(v)
+    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(n), np.zeros(n), sphere)
+    state = ClothState(model)
+    seen = []
+    solver = ClothSolver(model, substeps=2, iterations=2,
+                         post_collision_passes=[lambda s, st: seen.append(s.model.layers().max())])
+    solver.step(state)
+    model.set_layer(np.full(n, 2))
+    solver.step(state)
+    assert seen == [0, 0, 2, 2]
+    assert np.array_equal(model.layers(), np.full(n, 2))
+    with pytest.raises(InputError, match="layer needs one entry per vertex"):
+        model.set_layer(np.zeros(n - 1))
+
+
+def test_bad_input_names_the_problem(sphere):
+    v, t = square(3, 0.1, 0.3)
+    with pytest.raises(InputError, match="skirt: triangle 1 has a vertex id out of range"):
+        ClothModel(v, np.vstack([t[:1], [[0, 1, 99]]]), np.zeros((0, 2)), np.zeros(9), np.zeros(9),
+                   sphere, name="skirt")
+    with pytest.raises(InputError, match="unknown material 'silk'"):
+        ClothModel(v, t, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere, material="silk")
+
+
+def test_edge_through_body_is_found(sphere):
+    x = np.array([[-0.3, 0.0, 0.0], [0.3, 0.0, 0.0], [0.3, 0.3, 0.0]])
+    edges = np.array([[0, 1], [1, 2]])
+    assert edges_through_body(x, edges, sphere) == 1
+    assert edges_through_body(x, edges, sphere, trimesh.creation.icosphere(3, RADIUS)) == 1
