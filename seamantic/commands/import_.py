@@ -6,8 +6,8 @@ import argparse
 import json
 from dataclasses import asdict
 
-from kb.importer import import_paths
 from kb.store import DEFAULT_STORE, GarmentStore
+from seamantic.pipeline import DEFAULT_BODY, import_with_geometry
 
 HELP = "import garment files, outfits, folders of them, or 'library' into the store"
 
@@ -17,11 +17,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a garment or outfit JSON file, a folder (recursive), or 'library'")
     parser.add_argument("--store", default=DEFAULT_STORE, metavar="DIR",
                         help=f"store directory (default: {DEFAULT_STORE})")
+    parser.add_argument("--body", default=DEFAULT_BODY, metavar="NAME|FILE",
+                        help="the body that the files' 3D placement is around, for isLyingOn "
+                             "(default: %(default)s; or an .obj with a GarmentCode segmentation)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    reports = import_paths(GarmentStore(args.store), args.paths)
+    reports = import_with_geometry(GarmentStore(args.store), args.paths, body=args.body)
     if args.json:
         print(json.dumps({"imported": [asdict(r) for r in reports]}, indent=2))
         return 0

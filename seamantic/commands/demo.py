@@ -1,0 +1,76 @@
+"""``seamantic demo``: the main job, end to end on the bundled library.
+
+Builds a store from the library (with isLyingOn from geometry), validates it with SHACL, classifies
+every garment with HermiT, orders every outfit's patterns, and writes it all under ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+from kb.namespaces import instance
+from kb.store import GarmentStore
+from reasoning.classify import classify
+from reasoning.layers import layers
+from reasoning.report import render
+from reasoning.validate import validate
+from seamantic.pipeline import import_with_geometry
+
+HELP = "build, validate, classify and order the bundled library; write the results under --out"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("seamantic-out"), metavar="DIR",
+                        help="output folder (default: %(default)s); its store is rebuilt")
+    parser.add_argument("--reasoner", choices=["hermit", "pellet"], default="hermit")
+
+
+def run(args: argparse.Namespace) -> int:
+    out: Path = args.out
+    start = time.perf_counter()
+    store_dir = out / "store"
+    if store_dir.exists():
+        shutil.rmtree(store_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    store = GarmentStore(store_dir)
+
+    imported = import_with_geometry(store, ["library"])
+    garments = {name for r in imported for name in r.garments}
+    patterns = sum(r.patterns for r in imported)
+    seams = sum(r.stitches for r in imported)
+    print(f"store     {store_dir}: {len(imported)} files, {len(garments)} garment kinds, "
+          f"{patterns} patterns, {seams} seams")
+
+    report = validate(store)
+    warnings = sum(r["severity"] == "Warning" for r in report.results)
+    violations = sum(r["severity"] == "Violation" for r in report.results)
+    print(f"SHACL     {'conforms' if report.conforms else 'does not conform'} "
+          f"({violations} violations, {warnings} warnings)")
+    for r in report.results:
+        print(f"          {r['severity']}: {r['focus']}: {r['message']}")
+
+    classes = classify(store, args.reasoner)
+    print(f"classify  {classes.reasoner}: {len(classes.garments)} garments in {classes.seconds:.1f} s")
+    print(render(classes, "table"))
+
+    fig6 = layers(store, instance("outfit", "fig6").value)
+    print("layers    fig6 (shirt, trousers, pullover; the shirt's collar on top):")
+    for row in fig6:
+        print(f"          {row['layer']}  {row['pattern']:<28} {row['source']}")
+
+    (out / "classification.md").write_text(render(classes, "markdown"))
+    (out / "classification.json").write_text(render(classes, "json"))
+    (out / "validation.json").write_text(json.dumps(
+        {"conforms": report.conforms, "results": report.results}, indent=2))
+    (out / "layers-fig6.json").write_text(json.dumps(
+        {"outfit": "fig6", "patterns": [{k: r[k] for k in ("pattern", "garment", "layer", "source")}
+                                        for r in fig6]}, indent=2))
+    store.dump(out / "seamantic.trig")
+    store.flush()
+    print(f"wrote     {out}/: seamantic.trig, classification.md/.json, validation.json, "
+          f"layers-fig6.json ({time.perf_counter() - start:.1f} s)")
+    return 0
