@@ -20,12 +20,12 @@ I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 
 
 @ti.func
-def _cell(p, inv_cell):
+def cell_of(p, inv_cell):
     return ti.cast(ti.floor(p * inv_cell), ti.i32)
 
 
 @ti.func
-def _bucket(c, size):
+def bucket_of(c, size):
     h = (c[0] * 73856093) ^ (c[1] * 19349663) ^ (c[2] * 83492791)
     return (h % size + size) % size
 
@@ -38,13 +38,13 @@ def _build(x: V3, tri: I3, n_tri: ti.i32, inv_cell: ti.f32, start: I1, count: I1
         cursor[h] = 0
     for t in range(n_tri):
         c = (x[tri[t][0]] + x[tri[t][1]] + x[tri[t][2]]) / 3.0
-        ti.atomic_add(count[_bucket(_cell(c, inv_cell), size)], 1)
+        ti.atomic_add(count[bucket_of(cell_of(c, inv_cell), size)], 1)
     ti.loop_config(serialize=True)
     for h in range(size):
         start[h + 1] = start[h] + count[h]
     for t in range(n_tri):
         c = (x[tri[t][0]] + x[tri[t][1]] + x[tri[t][2]]) / 3.0
-        h = _bucket(_cell(c, inv_cell), size)
+        h = bucket_of(cell_of(c, inv_cell), size)
         entries[start[h] + ti.atomic_add(cursor[h], 1)] = t
 
 
@@ -57,9 +57,9 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, partner: I1, inv_cell: t
         dp[i] = ti.math.vec3(0.0)
         hits[i] = 0.0
     for i in range(x.shape[0]):
-        p, p0, home = x[i], x_prev[i], _cell(x[i], inv_cell)
+        p, p0, home = x[i], x_prev[i], cell_of(x[i], inv_cell)
         for dx, dy, dz in ti.ndrange((-1, 2), (-1, 2), (-1, 2)):
-            h = _bucket(home + ti.math.ivec3(dx, dy, dz), size)
+            h = bucket_of(home + ti.math.ivec3(dx, dy, dz), size)
             for k in range(start[h], start[h] + count[h]):
                 t = tri[entries[k]]
                 if t[0] == i or t[1] == i or t[2] == i or t[0] == partner[i] or t[1] == partner[i] \

@@ -116,7 +116,7 @@ def _project(x: V3, inv_mass: F1, push: F1,
 
 
 @ti.kernel
-def _apply_contacts(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.math.vec3,
+def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.math.vec3,
                     inv_h: ti.f32, thickness: ti.f32):
     for i in range(x.shape[0]):
         if hits[i] > 0.0:
@@ -215,7 +215,7 @@ class ClothSolver:
                 if self.hash is not None:
                     last = it == self.iterations - 1
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0)
-                    _apply_contacts(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
+                    apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
                                     m.sdf_origin, inv_h, m.thickness)
             for post in self.post_collision_passes:
                 post(self, state)

@@ -1,0 +1,207 @@
+"""Semantic-based collision detection (the paper's section 3.2.1): keep the garment layers in order.
+
+Every mesh element carries the layer number of its pattern (``model.layer``, 0 = innermost; a
+triangle's layer is that of its first vertex, a triangle lies within one pattern). The body is
+static during a substep and is the reference surface through its SDF. After the standard contact
+response the pass checks each vertex ``v``: it finds the closest feature ``v_s`` (closest point on
+a triangle) on the meshes of the OTHER layers within ``radius`` metres, and compares the body
+distances ``d(v)`` and ``d(v_s)`` (trilinear SDF, metres). With ``t`` the cloth thickness:
+
+- ``v`` on a lower layer than ``v_s`` must lie ``t`` below it: wrong if ``d(v) > d(v_s) - t``;
+- ``v`` on a higher layer than ``v_s`` must lie ``t`` above it: wrong if ``d(v) < d(v_s) + t``.
+
+The second case is the first seen from the other side, so both are corrected by the same rule:
+the pair is separated along the body normal (the SDF gradient) until the lower one is ``t`` closer
+to the body. ``mode`` picks what moves:
+
+=========  ====================================================  ==========================================
+mode       ``v`` on the lower layer (too far out)                ``v`` on the higher layer (too far in)
+=========  ====================================================  ==========================================
+vertex     ``v`` moves toward the body, along −∇d (the paper's)  ``v`` moves away from the body, along +∇d
+feature    ``v_s``'s triangle moves out, along +∇d               ``v_s``'s triangle moves in, along −∇d
+both       each moves half of the gap                            each moves half of the gap
+=========  ====================================================  ==========================================
+
+Corrections are averaged per vertex (Jacobi), pinned vertices (zero inverse mass) stay, and every
+moved vertex is kept out of the body as in the contact pass. Since the check reads ``model.layer``
+each time, a :meth:`~physics.cloth.ClothModel.set_layer` between steps takes effect at once (the
+paper's Fig. 8: the dressing order changes during the simulation and the pass reorders the cloth).
+Features come from the solver's spatial hash of triangles, rebuilt at the current positions;
+triangles holding ``v`` or its seam partner are skipped, as in the contact pass.
+
+Known limit: a garment that is both partly covered and covering (a shirt hanging out over trousers
+while tucked in elsewhere) cannot be ordered with one layer per garment. The pass works per vertex,
+so per-pattern (per-region) layers, as pattern-level order overrides give them, go beyond that:
+pass such a layer array and each region is kept in its own place.
+"""
+
+import math
+
+import taichi as ti
+
+from kb.errors import InputError
+from physics.cloth import ClothModel, ClothState
+from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of
+from physics.cloth.solver import F1, GRID, I1, V3, ClothSolver, apply_corrections, body_distance
+
+MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
+"""Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
+
+
+@ti.func
+def closest_on_triangle(p, a, b, c):
+    """Barycentric coordinates of the point of triangle ``abc`` closest to ``p`` (Ericson 5.1.5)."""
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = ab.dot(ap), ac.dot(ap)
+    bp = p - b
+    d3, d4 = ab.dot(bp), ac.dot(bp)
+    cp = p - c
+    d5, d6 = ab.dot(cp), ac.dot(cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    out = ti.math.vec3(0.0)
+    if d1 <= 0.0 and d2 <= 0.0:
+        out = ti.math.vec3(1.0, 0.0, 0.0)
+    elif d3 >= 0.0 and d4 <= d3:
+        out = ti.math.vec3(0.0, 1.0, 0.0)
+    elif d6 >= 0.0 and d5 <= d6:
+        out = ti.math.vec3(0.0, 0.0, 1.0)
+    elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        s = d1 / (d1 - d3)
+        out = ti.math.vec3(1.0 - s, s, 0.0)
+    elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        s = d2 / (d2 - d6)
+        out = ti.math.vec3(1.0 - s, 0.0, s)
+    elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        s = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        out = ti.math.vec3(0.0, 1.0 - s, s)
+    else:
+        den = 1.0 / (va + vb + vc)
+        out = ti.math.vec3(1.0 - (vb + vc) * den, vb * den, vc * den)
+    return out
+
+
+@ti.kernel
+def _find_features(x: V3, tri: I3, layer: I1, partner: I1, start: I1, count: I1, entries: I1,
+                   inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
+                   grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
+    """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
+    the signed move (m, + = away from the body) that would put ``v`` on its side of it."""
+    size, cell = count.shape[0], 1.0 / inv_cell
+    for i in range(x.shape[0]):
+        p, home, li = x[i], cell_of(x[i], inv_cell), layer[i]
+        best, best_t, best_b = radius, -1, ti.math.vec3(0.0)
+        for dx in range(-rings, rings + 1):
+            for dy in range(-rings, rings + 1):
+                for dz in range(-rings, rings + 1):
+                    c = home + ti.math.ivec3(dx, dy, dz)
+                    lo = ti.cast(c, ti.f32) * cell
+                    if ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
+                        continue  # no centroid there is near enough for its triangle to reach p
+                    h = bucket_of(c, size)
+                    for k in range(start[h], start[h] + count[h]):
+                        ids = tri[entries[k]]
+                        if layer[ids[0]] == li or ids[0] == i or ids[1] == i or ids[2] == i \
+                                or ids[0] == partner[i] or ids[1] == partner[i] or ids[2] == partner[i]:
+                            continue
+                        b = closest_on_triangle(p, x[ids[0]], x[ids[1]], x[ids[2]])
+                        d = (p - (b[0] * x[ids[0]] + b[1] * x[ids[1]] + b[2] * x[ids[2]])).norm()
+                        if d < best:
+                            best, best_t, best_b = d, entries[k], b
+        feature[i], bary[i], shift[i] = best_t, best_b, 0.0
+        if best_t >= 0:
+            ids = tri[best_t]
+            q = best_b[0] * x[ids[0]] + best_b[1] * x[ids[1]] + best_b[2] * x[ids[2]]
+            dv = body_distance(grid, origin, inv_h, p).w
+            dq = body_distance(grid, origin, inv_h, q).w
+            if li < layer[ids[0]] and dv > dq - thickness:
+                shift[i] = dq - thickness - dv
+            elif li > layer[ids[0]] and dv < dq + thickness:
+                shift[i] = dq + thickness - dv
+
+
+@ti.kernel
+def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1, share: ti.f32,
+                 grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
+    """Sum each wrong vertex's move (``share`` of it) and its feature's opposite move (the rest)
+    into ``dp`` / ``hits``; returns how many vertices were wrong."""
+    for i in range(x.shape[0]):
+        dp[i] = ti.math.vec3(0.0)
+        hits[i] = 0.0
+    wrong = 0
+    for i in range(x.shape[0]):
+        s = shift[i]
+        if s != 0.0:
+            wrong += 1
+            if share > 0.0 and inv_mass[i] > 0.0:
+                g = body_distance(grid, origin, inv_h, x[i]).xyz
+                if g.norm() > 1e-9:
+                    ti.atomic_add(dp[i], share * s * g.normalized())
+                    ti.atomic_add(hits[i], 1.0)
+            if share < 1.0:
+                ids, b = tri[feature[i]], bary[i]
+                q = b[0] * x[ids[0]] + b[1] * x[ids[1]] + b[2] * x[ids[2]]
+                g = body_distance(grid, origin, inv_h, q).xyz
+                if g.norm() > 1e-9:
+                    move = -(1.0 - share) * s * g.normalized()
+                    for k in ti.static(range(3)):
+                        if inv_mass[ids[k]] > 0.0:
+                            ti.atomic_add(dp[ids[k]], move)
+                            ti.atomic_add(hits[ids[k]], 1.0)
+    return wrong
+
+
+class SemanticLayering:
+    """The layering pass, for ``ClothSolver.post_collision_passes``.
+
+    Args:
+        model: the cloth model whose per-vertex ``layer`` orders the cloth.
+        radius: search radius for the closest other-layer feature, metres (default 2.5 × the
+            model's thickness).
+        mode: "vertex", "feature" or "both": what moves to correct a wrong layering (module docstring).
+        every: run on every ``every``-th substep.
+
+    After each run ``corrected`` holds the number of vertices found in a wrong layering.
+    """
+
+    def __init__(self, model: ClothModel, radius: float | None = None, mode: str = "vertex", every: int = 1):
+        if mode not in MODES:
+            raise InputError(f"unknown layering mode {mode!r}; use one of {', '.join(MODES)}")
+        self.radius = 2.5 * model.thickness if radius is None else float(radius)
+        if self.radius <= 0:
+            raise InputError(f"layering radius must be positive, got {self.radius}")
+        if int(every) < 1:
+            raise InputError(f"layering 'every' must be at least 1, got {every}")
+        self.model, self.mode, self.every = model, mode, int(every)
+        self.corrected = 0
+        self._calls = 0
+        self._hash: SpatialHash | None = None
+        self.feature = ti.ndarray(ti.i32, shape=model.n)
+        self.bary = ti.Vector.ndarray(3, ti.f32, shape=model.n)
+        self.shift = ti.ndarray(ti.f32, shape=model.n)
+
+    def __call__(self, solver: ClothSolver, state: ClothState) -> None:
+        """Check and correct the layering of ``state`` (called by the solver every substep)."""
+        self._calls += 1
+        if (self._calls - 1) % self.every:
+            return
+        m = self.model
+        if solver.model is not m:
+            raise InputError("the layering pass belongs to another cloth model than this solver's")
+        hashed = solver.hash or self._own_hash()
+        hashed.build(state.x)  # the contacts are done with it (and its dp / hits) for this substep
+        rings = math.ceil((self.radius + hashed.reach) * hashed.inv_cell)
+        inv_h = 1.0 / m.sdf_spacing
+        _find_features(state.x, m.tri, m.layer, m.partner, hashed.start, hashed.count, hashed.entries,
+                       hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness,
+                       m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
+        self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
+                                      MODES[self.mode], m.sdf_values, m.sdf_origin, inv_h, hashed.dp, hashed.hits)
+        if self.corrected:
+            apply_corrections(state.x, hashed.dp, hashed.hits, solver.push, m.sdf_values, m.sdf_origin,
+                            inv_h, m.thickness)
+
+    def _own_hash(self) -> SpatialHash:
+        """A hash for solvers that run without cloth contacts."""
+        if self._hash is None:
+            self._hash = SpatialHash(self.model)
+        return self._hash

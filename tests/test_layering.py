@@ -1,0 +1,139 @@
+"""Semantic layering (paper 3.2.1): a wrongly layered pair of cloths on a sphere is put in order by
+the pass in each mode and stays wrong without it; set_layer mid-run reorders; the metrics by hand."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from kb.errors import InputError
+from physics.cloth import ClothModel, ClothSolver, ClothState
+from physics.intersections import cloth_intersections, layer_violation_pct
+from physics.layering import SemanticLayering
+from test_cloth import RADIUS, sphere, square  # noqa: F401 (sphere is a fixture)
+
+N, SIZE, STEPS = 21, 0.4, 40
+THICKNESS = 0.003
+SEARCH = 2.5 * THICKNESS
+
+
+def crossed_pair() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Layer 0 flat at 3 cm over the sphere's top; layer 1 below it, tilted so that it pokes through
+    it on the +x side (grids offset, so that the crossing is generic). Vertices, triangles, layer."""
+    outer, t = square(N, SIZE, RADIUS + 0.03)
+    inner, _ = square(N, SIZE, RADIUS + 0.02, x0=0.0063, z0=0.0081)
+    inner[:, 1] += 0.1 * inner[:, 0]
+    return np.vstack([outer, inner]), np.vstack([t, t + len(outer)]), np.repeat([0, 1], len(outer))
+
+
+def simulate(sdf, passes: list[str], steps: int = STEPS):
+    v, t, layer = crossed_pair()
+    model = ClothModel(v, t, np.zeros((0, 2)), layer, layer, sdf, thickness=THICKNESS)
+    state = ClothState(model)
+    solver = ClothSolver(model, substeps=4, iterations=4,
+                         post_collision_passes=[SemanticLayering(model, radius=SEARCH, mode=m) for m in passes])
+    for _ in range(steps):
+        solver.step(state)
+    return model, state, solver
+
+
+def quality(model: ClothModel, x: np.ndarray, sdf) -> tuple[float, int]:
+    return (layer_violation_pct(x, model.triangles, model.layers(), sdf, SEARCH, THICKNESS),
+            cloth_intersections(x, model.triangles, model.garment_id))
+
+
+def radial_gap(model: ClothModel, x: np.ndarray) -> np.ndarray:
+    """Along 40 rays from the sphere's centre through its cap: where layer 1 is hit minus where
+    layer 0 is (m), by exact ray–mesh intersection."""
+    rng = np.random.default_rng(7)
+    theta, phi = rng.uniform(0, 0.5, 40), rng.uniform(0, 2 * np.pi, 40)
+    dirs = np.column_stack([np.sin(theta) * np.cos(phi), np.cos(theta), np.sin(theta) * np.sin(phi)])
+    n = len(x) // 2
+    hit = []
+    for part in (slice(0, n), slice(n, None)):
+        mesh = trimesh.Trimesh(x[part], model.triangles[: len(model.triangles) // 2], process=False)
+        where, ray, _ = mesh.ray.intersects_location(np.zeros_like(dirs), dirs, multiple_hits=False)
+        r = np.full(len(dirs), np.nan)
+        r[ray] = np.linalg.norm(where, axis=1)
+        hit.append(r)
+    gap = hit[1] - hit[0]
+    return gap[np.isfinite(gap)]
+
+
+def test_start_is_wrongly_layered_and_interpenetrating(sphere):
+    v, t, layer = crossed_pair()
+    assert cloth_intersections(v, t, layer) > 20
+    assert layer_violation_pct(v, t, layer, sphere, SEARCH, THICKNESS) > 10.0
+
+
+@pytest.fixture(scope="module")
+def without_pass(sphere):
+    model, state, _ = simulate(sphere, [])
+    return quality(model, state.positions(), sphere)
+
+
+@pytest.mark.parametrize("mode", ["vertex", "feature", "both"])
+def test_pass_puts_the_layers_in_order(sphere, without_pass, mode):
+    model, state, _ = simulate(sphere, [mode])
+    x = state.positions()
+    violation, crossings = quality(model, x, sphere)
+    assert violation <= 0.5 and crossings == 0
+    gap = radial_gap(model, x)
+    assert len(gap) >= 30 and (gap > 0.5 * THICKNESS).all()  # layer 1 lies outside layer 0
+    assert np.isfinite(x).all() and (sphere.distance(x) > 0.5 * THICKNESS).all()
+    bad_violation, bad_crossings = without_pass
+    assert bad_violation > 30.0 and bad_crossings > 20  # the contacts alone keep the wrong order
+
+
+def test_set_layer_mid_run_reorders_within_bounded_steps(sphere):
+    model, state, solver = simulate(sphere, ["vertex"], steps=25)
+    assert quality(model, state.positions(), sphere) == (0.0, 0)
+    model.set_layer(1 - model.layers())  # the dressing order changes (paper, Fig. 8)
+    assert quality(model, state.positions(), sphere)[0] > 50.0
+    for steps in range(1, 31):
+        solver.step(state)
+        violation, crossings = quality(model, state.positions(), sphere)
+        if violation <= 0.5 and crossings == 0:
+            break
+    assert violation <= 0.5 and crossings == 0 and steps <= 10, (steps, violation, crossings)
+    assert (radial_gap(model, state.positions()) < -0.5 * THICKNESS).all()  # layer 0's cloth now outside
+
+
+def test_bad_settings_are_input_errors(sphere):
+    v, t, layer = crossed_pair()
+    model = ClothModel(v, t, np.zeros((0, 2)), layer, layer, sphere)
+    with pytest.raises(InputError, match="unknown layering mode 'swap'"):
+        SemanticLayering(model, mode="swap")
+    with pytest.raises(InputError, match="radius must be positive"):
+        SemanticLayering(model, radius=0.0)
+
+
+def test_crossing_triangles_count_once():
+    x = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, -0.5], [0.3, 0.2, 0.5], [0.2, 0.3, 0.5]], float)
+    t = np.array([[0, 1, 2], [3, 4, 5]])
+    assert cloth_intersections(x, t, np.array([0, 0, 0, 1, 1, 1])) == 1
+    assert cloth_intersections(x, t, np.zeros(6)) == 0  # the same garment: not counted
+
+
+def test_parallel_offset_triangles_do_not_intersect():
+    a = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    x = np.vstack([a, a + [0.1, 0.1, 0.002]])
+    assert cloth_intersections(x, np.array([[0, 1, 2], [3, 4, 5]]), np.repeat([0, 1], 3)) == 0
+
+
+def test_pairs_sharing_a_vertex_are_excluded():
+    # triangle 2 passes through triangle 1 and shares its corner 0 by index (a seam vertex)
+    x = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.4, 0.4, -0.5], [0.4, 0.4, 0.5], [0, 0, 0]], float)
+    garment = np.array([0, 0, 0, 1, 1, 1])
+    assert cloth_intersections(x, np.array([[0, 1, 2], [3, 4, 0]]), garment) == 0
+    assert cloth_intersections(x, np.array([[0, 1, 2], [3, 4, 5]]), garment) == 1  # a copy is no seam
+
+
+def test_violation_counts_higher_vertices_under_a_lower_surface(sphere):
+    lower, t = square(5, 0.04, RADIUS + 0.01)
+    upper, _ = square(5, 0.04, RADIUS + 0.014)
+    t2 = np.vstack([t, t + 25])
+    layer = np.repeat([0, 1], 25)
+    assert layer_violation_pct(np.vstack([lower, upper]), t2, layer, sphere, 0.01, THICKNESS) == 0.0
+    assert layer_violation_pct(np.vstack([upper, lower]), t2, layer, sphere, 0.01, THICKNESS) == 100.0
+    far = np.vstack([lower, upper + [0, 0.05, 0]])  # no lower surface within the radius
+    assert layer_violation_pct(far, t2, layer, sphere, 0.01, THICKNESS) == 0.0
