@@ -1,104 +1,70 @@
 """isLyingOn from geometry: the body segment hull each placed pattern mostly lies on.
 
-Each triangle of a placed pattern faces the body zone nearest to its centroid (the zone of the
-nearest body vertex: see ``ZONES``; the body's landmarks split the trunk into torso, hips and neck).
-A pattern's hull follows from its area shares; seams then settle what geometry alone cannot:
+Each triangle of a placed pattern faces the body zone of the body vertex nearest to its centroid
+(``ZONES``): the trunk (legs included), the neck, the head or an arm. A pattern facing the trunk
+is then told apart by how it hangs from the patterns it is sewn to (``q`` hangs from ``p`` when
+``q``'s middle is below ``p``'s lowest point), as a garment maker reads a pattern:
 
-- a pattern mostly on the head (a hood) is not a collar: it takes the hull of the patterns it is
-  sewn to (the torso);
-- a band on the hips (lower than ``BAND_HEIGHT``) sewn to a bodice is a dress's, jumpsuit's or
-  top's waistband: torso; a band or hip pattern not sewn to a bodice (a skirt's or trousers'
-  waistband, a mini skirt) lies on bothLegs, so that it does not turn a skirt into a dress;
-- a one-leg pattern sewn to a larger bothLegs pattern (a godet) lies on bothLegs as well.
+- a top's pattern (a bodice) reaches above the underbust line (halfway from the waist to the
+  bust; a bottom is worn from the waist down) and hangs from no pattern ending below that line
+  (it may hang from a collar): torso, however long it is
+  (GarmentCode makes a dress of a top and a skirt, so a long shirt stays a top);
+- a top's band hangs from a bodice, nothing hangs from it, and it is lower than ``BAND_HEIGHT``:
+  torso. In GarmentCode's flat layout a straight mini skirt sewn to a bodice looks just like such
+  a band, so there the panel's ``label`` (``leg`` or ``body``) decides when the file has one;
+- every other trunk pattern is a bottom's (a skirt, trousers, their waistbands) and lies on the
+  legs; a pattern hanging from a bottom's is a bottom's too, whatever it faces (a wide skirt tier
+  may face an arm). Trousers' legs are tubes (two patterns over the same x-range sewn along two seams, reaching
+  below the crotch) side by side: the one further to +x is the left leg, and a cuff hung from one
+  leg lies on it. A one-sided pattern sewn into a skirt without forming such a tube (a gore, a
+  godet) or spanning the body's mid-plane (x = 0) lies on bothLegs; an unsewn one-sided pattern
+  (smaller side under ``BOTH_LEGS_SHARE`` of its area) lies on its side's leg;
+- a pattern facing the head (a hood) is not a collar: it takes the hull of the largest pattern it
+  is sewn to.
 
 Lengths are in metres.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
+from collections import Counter, defaultdict
 
 import numpy as np
 from scipy.spatial import cKDTree
-from scipy.spatial.transform import Rotation
 
-from kb.pattern import GarmentFile, Stitch
+from kb.pattern import GarmentFile, Stitch, euler_xyz
 from physics.feature_points import landmark_heights
 from physics.meshing import mesh_panel
 
-ZONES = ("torso", "neck", "head", "left_arm", "right_arm", "left_hip", "right_hip", "left_leg",
-         "right_leg")
-"""Body zones: the trunk above the waist, neck, head, arms, the hips (waist to crotch, by side), legs."""
+ZONES = ("trunk", "neck", "head", "leftArm", "rightArm")
+"""Body zones: trunk and legs, the neck above the neck base, the head above the chin, the arms."""
 BOTH_LEGS_SHARE = 0.2
-"""A pattern whose smaller side has at least this share of its lower-body area spans both legs."""
-TORSO_AND_LEGS_SHARE = 0.3
-"""A pattern with at least this share of its area on the torso and below the crotch covers both."""
-CHEST_MARGIN = 0.02
-"""How far (m) above the nipples an upper pattern reaches at least."""
+"""A bottom's pattern with at least this share of its area on each side of x = 0 spans both legs."""
 BAND_HEIGHT = 0.3
-"""A pattern on the hips lower than this (m) and sewn to a bodice is the bodice's waistband."""
+"""A pattern hung from a bodice, with nothing hung from it and lower than this (m), is its band."""
 
 
-def vertex_zones(body) -> np.ndarray:
-    """The zone (index into ``ZONES``) of every body vertex, from its segments and landmarks."""
-    v, fp = body.vertices, body.feature_points
-    crotch = landmark_heights(body.vertices, body.faces, body.segments)["crotch"]
-    waist = fp["waistGirthPoint"][1]
-    neck = np.mean([fp[k][1] for k in ("neckFront", "neckBack", "leftNeck", "rightNeck")])
-    zones = np.zeros(len(v), dtype=np.int64)
-    lower = np.concatenate([body.segments[k] for k in ("body", "left_leg", "right_leg")])
-    hips = lower[(v[lower, 1] < waist) & (v[lower, 1] >= crotch)]
-    zones[body.segments["left_leg"]] = 7
-    zones[body.segments["right_leg"]] = 8
-    zones[hips] = np.where(v[hips, 0] >= 0.0, 5, 6)
+def vertex_zones(body, neck: float) -> np.ndarray:
+    """The zone (index into ``ZONES``) of every body vertex, from its segments and the neck base
+    height ``neck`` (m)."""
+    zones = np.zeros(len(body.vertices), dtype=np.int64)
     trunk = body.segments["body"]
-    zones[trunk[v[trunk, 1] >= neck]] = 1
+    zones[trunk[body.vertices[trunk, 1] >= neck]] = 1
     zones[body.segments["head"]] = 2
     zones[body.segments["left_arm"]] = 3
     zones[body.segments["right_arm"]] = 4
     return zones
 
 
-def upper_chest(body) -> float:
-    """Height (m) just above the nipples: upper patterns (bodices) reach above it, skirts do not."""
-    fp = body.feature_points
-    return float((fp["leftNipple"][1] + fp["rightNipple"][1]) / 2 + CHEST_MARGIN)
-
-
-def zone_shares(points: np.ndarray, faces: np.ndarray, tree: cKDTree, zones: np.ndarray) -> np.ndarray:
-    """Area share (summing to 1) of a triangle mesh per zone, by each centroid's nearest body vertex."""
-    a, b, c = (points[faces[:, k]] for k in range(3))
-    area = _triangle_areas(points, faces)
-    zone = zones[tree.query((a + b + c) / 3.0)[1]]
-    shares = np.bincount(zone, weights=area, minlength=len(ZONES))
-    return shares / max(shares.sum(), 1e-12)
-
-
-def hull_from_shares(s: np.ndarray, upper: bool) -> str:
-    """The hull name (or ``head``) that a pattern with zone area shares ``s`` mostly lies on.
-
-    The hips count with the torso for an ``upper`` pattern (one reaching the shoulders: a shirt's
-    hem) and with the legs for one that does not (a skirt, trousers); ``hips`` is returned for a
-    lower pattern mostly on the hips of both sides (a band), which its seams settle.
-    """
-    torso, neck, head, larm, rarm, lhip, rhip, lleg, rleg = s
-    legs, hips = lleg + rleg, lhip + rhip
-    if upper and torso >= TORSO_AND_LEGS_SHARE and legs >= TORSO_AND_LEGS_SHARE:
-        return "torsoAndLegs"
-    left, right = (lleg, rleg) if upper else (lleg + lhip, rleg + rhip)
-    both = min(left, right) >= BOTH_LEGS_SHARE * (left + right)
-    best = int(np.argmax([torso + hips if upper else torso, neck + head, larm, rarm, left + right]))
-    if best == 1:
-        return "neck" if neck >= head else "head"
-    if best in (2, 3):
-        return ("leftArm", "rightArm")[best - 2]
-    if best == 4:
-        if not upper and legs < hips and both:
-            return "hips"
-        if both:
-            return "bothLegs"
-        return "leftLeg" if left >= right else "rightLeg"
-    return "torso"
+def facing_zone(points: np.ndarray, faces: np.ndarray, tree: cKDTree, zones: np.ndarray) -> str:
+    """The zone (a name of ``ZONES``) facing most of a triangle mesh's area, by each triangle's
+    nearest body vertex in ``tree``; neck and head count together against the trunk and arms."""
+    centroids = points[faces].mean(axis=1)
+    area = np.bincount(zones[tree.query(centroids)[1]], weights=_triangle_areas(points, faces),
+                       minlength=len(ZONES))
+    trunk, neck, head, left, right = area
+    best = int(np.argmax([trunk, neck + head, left, right]))
+    return ("trunk", "neck" if neck >= head else "head", "leftArm", "rightArm")[best]
 
 
 def lying_on(placed: dict[str, np.ndarray], faces: dict[str, np.ndarray], body,
@@ -106,47 +72,119 @@ def lying_on(placed: dict[str, np.ndarray], faces: dict[str, np.ndarray], body,
     """The hull each placed pattern mostly lies on.
 
     ``placed[panel]`` are the pattern's 3D vertices (metres) and ``faces[panel]`` its triangles;
-    ``stitches`` (optional) lets seams settle hoods and waistbands (see the module docstring).
+    ``stitches`` (optional) let seams tell tops, bands, skirts and trousers apart (module docstring).
     """
-    tree, zones = cKDTree(body.vertices), vertex_zones(body)
-    top = upper_chest(body)
-    hull = {p: hull_from_shares(zone_shares(placed[p], faces[p], tree, zones), placed[p][:, 1].max() >= top)
-            for p in placed}
-    area = {p: _area(placed[p], faces[p]) for p in placed}
-    return settle_by_seams(hull, placed, area, stitches or [])
+    heights = landmark_heights(body.vertices, body.faces, body.segments)
+    tree, zones = cKDTree(body.vertices), vertex_zones(body, heights["neck"])
+    facing = {p: facing_zone(placed[p], faces[p], tree, zones) for p in placed}
+    return settle_by_seams(facing, placed, faces, heights, stitches or [])
 
 
-def settle_by_seams(hull: dict[str, str], placed: dict[str, np.ndarray], area: dict[str, float],
-                    stitches: list[Stitch]) -> dict[str, str]:
-    """Hoods, bands on the hips and skirt inserts settled from the seams (see the module docstring)."""
-    hull = dict(hull)
-    partners = defaultdict(set)
+def garmentcode_lying_on(gf: GarmentFile, body, edge_length: float = 0.03) -> dict[str, str]:
+    """isLyingOn of a GarmentCode file's panels from their own 3D placement (``Panel.to_world``).
+
+    GarmentCode's flat arrangement keeps panels well off the body, so each panel faces the body
+    along its own normal: body vertices are projected into the panel plane and each triangle takes
+    the zone of the nearest projected vertex. Panel labels serve only as the band hint (module
+    docstring). ``edge_length`` (m) is the meshing resolution.
+    """
+    heights = landmark_heights(body.vertices, body.faces, body.segments)
+    zones = vertex_zones(body, heights["neck"])
+    facing, placed, faces = {}, {}, {}
+    for name, panel in gf.panels.items():
+        mesh = mesh_panel(panel, edge_length)
+        placed[name], faces[name] = panel.to_world(mesh.vertices2d), mesh.faces
+        flat = ((body.vertices - panel.translation) @ euler_xyz(panel.rotation))[:, :2]
+        facing[name] = facing_zone(mesh.vertices2d, mesh.faces, cKDTree(flat), zones)
+    labels = {name: panel.label for name, panel in gf.panels.items() if panel.label}
+    return settle_by_seams(facing, placed, faces, heights, gf.stitches, labels)
+
+
+def settle_by_seams(facing: dict[str, str], placed: dict[str, np.ndarray], faces: dict[str, np.ndarray],
+                    heights: dict[str, float], stitches: list[Stitch],
+                    labels: dict[str, str] | None = None) -> dict[str, str]:
+    """Hulls from the zones the patterns face and how they hang from each other (module docstring).
+
+    ``heights`` are the body's ``landmark_heights`` (m); ``labels`` (optional) are GarmentCode
+    panel labels, used only to tell a band from a mini skirt.
+    """
+    underbust = (heights["waist"] + heights["bust"]) / 2
+    labels = labels or {}
+    partners, seams = defaultdict(set), Counter()
     for st in stitches:
-        if st.a[0] != st.b[0] and st.a[0] in hull and st.b[0] in hull:
-            partners[st.a[0]].add(st.b[0])
-            partners[st.b[0]].add(st.a[0])
+        p, q = st.a[0], st.b[0]
+        if p != q and p in facing and q in facing:
+            partners[p].add(q)
+            partners[q].add(p)
+            seams[frozenset((p, q))] += 1
+    low = {p: float(v[:, 1].min()) for p, v in placed.items()}
+    high = {p: float(v[:, 1].max()) for p, v in placed.items()}
+    hangs_from = {q: {p for p in partners[q] if (low[q] + high[q]) / 2 < low[p]} for q in placed}
+    hung = {p for q in placed for p in hangs_from[q]}
+    trunk = {p for p, z in facing.items() if z == "trunk"}
+    tops = {p for p in trunk if high[p] >= underbust and all(low[q] >= underbust for q in hangs_from[p] & trunk)}
+
+    def band(p: str) -> bool:
+        if p in hung or not hangs_from[p] & tops:
+            return False
+        if labels.get(p) in ("body", "leg"):
+            return labels[p] == "body"
+        return high[p] - low[p] < BAND_HEIGHT
+
+    hull = {p: "torso" for p in trunk if p in tops or band(p)}
+    bottoms = trunk - set(hull)
+    grown = True
+    while grown:  # patterns hung from a bottom's pattern are a bottom's
+        grown = {q for q in placed if q not in bottoms and hangs_from[q] & bottoms}
+        bottoms |= grown
+    hull.update(_leg_hulls(bottoms, placed, faces, partners, seams, hangs_from, heights["crotch"]))
+    for p, z in facing.items():
+        hull.setdefault(p, z)
     for p in [p for p, h in hull.items() if h == "head"]:
         sewn = [q for q in partners[p] if hull[q] != "head"]
-        hull[p] = hull[max(sewn, key=area.get)] if sewn else "torso"
-    hips = {p for p, h in hull.items()
-            if h == "hips" or (h == "bothLegs" and np.ptp(placed[p][:, 1]) < BAND_HEIGHT)}
-    for group in _groups(hips, partners):
-        upper = any(hull[q] in ("torso", "torsoAndLegs") for p in group for q in partners[p])
-        for p in group:
-            band = np.ptp(placed[p][:, 1]) < BAND_HEIGHT
-            hull[p] = "torso" if upper and band else "bothLegs"
-    changed = True
-    while changed:  # inserts take the hull of the larger lower pattern they are sewn into
-        changed = False
-        for p, h in hull.items():
-            if h in ("leftLeg", "rightLeg") and any(hull[q] == "bothLegs" and area[q] > area[p]
-                                                    and q not in hips for q in partners[p]):
-                hull[p], changed = "bothLegs", True
+        hull[p] = hull[max(sewn, key=lambda q: _area(placed[q], faces[q]))] if sewn else "torso"
     return hull
 
 
-def _groups(members: set[str], partners: dict[str, set]) -> list[set[str]]:
-    """Connected groups of ``members`` through seams."""
+def _leg_hulls(bottoms: set[str], placed, faces, partners, seams: Counter,
+               hangs_from: dict[str, set[str]], crotch: float) -> dict[str, str]:
+    """bothLegs, leftLeg or rightLeg for each bottom's pattern (module docstring)."""
+    xs = {p: (float(placed[p][:, 0].min()), float(placed[p][:, 0].max())) for p in bottoms}
+    ys = {p: (float(placed[p][:, 1].min()), float(placed[p][:, 1].max())) for p in bottoms}
+    tubes = [t for t in _groups({p for p in bottoms if ys[p][0] < crotch}, lambda p: {
+        q for q in partners[p] & bottoms if ys[q][0] < crotch and seams[frozenset((p, q))] >= 2
+        and _overlap(xs[p], xs[q], max) > 0.5})
+        if len(t) > 1]
+    span = {t: (min(xs[p][0] for p in t), max(xs[p][1] for p in t)) for t in tubes}
+    height = {t: (min(ys[p][0] for p in t), max(ys[p][1] for p in t)) for t in tubes}
+    hull = {}
+    for t in tubes:
+        beside = [u for u in tubes if u is not t and _overlap(span[t], span[u]) < 0.5
+                  and _overlap(height[t], height[u]) > 0]
+        if beside:
+            centre = np.mean([sum(span[u]) / 2 for u in beside])
+            hull.update(dict.fromkeys(t, "leftLeg" if sum(span[t]) / 2 > centre else "rightLeg"))
+    grown = True
+    while grown:  # a cuff hung from one leg's patterns lies on that leg
+        legs = {p: {hull[q] for q in hangs_from[p] if q in hull} for p in bottoms - set(hull)}
+        grown = {p: next(iter(h)) for p, h in legs.items() if len(h) == 1}
+        hull.update(grown)
+    for p in bottoms - set(hull):
+        area = _triangle_areas(placed[p], faces[p])
+        left = float(area[placed[p][faces[p]].mean(axis=1)[:, 0] > 0].sum() / max(area.sum(), 1e-12))
+        one_sided = min(left, 1 - left) < BOTH_LEGS_SHARE and not partners[p] & bottoms
+        hull[p] = ("leftLeg" if left > 0.5 else "rightLeg") if one_sided else "bothLegs"
+    return hull
+
+
+def _overlap(a: tuple[float, float], b: tuple[float, float], of=min) -> float:
+    """Length shared by intervals ``a`` and ``b``, as a share of the shorter one (``of=max``: the longer)."""
+    shared = min(a[1], b[1]) - max(a[0], b[0])
+    return max(shared, 0.0) / max(of(a[1] - a[0], b[1] - b[0]), 1e-12)
+
+
+def _groups(members: set[str], linked) -> list[frozenset[str]]:
+    """Connected groups of ``members``, ``linked(p)`` giving each one's neighbours."""
     seen, groups = set(), []
     for start in members:
         if start in seen:
@@ -156,9 +194,9 @@ def _groups(members: set[str], partners: dict[str, set]) -> list[set[str]]:
             p = todo.pop()
             if p not in group:
                 group.add(p)
-                todo.extend(q for q in partners[p] if q in members)
+                todo.extend(q for q in linked(p) if q in members)
         seen |= group
-        groups.append(group)
+        groups.append(frozenset(group))
     return groups
 
 
@@ -170,23 +208,3 @@ def _triangle_areas(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 def _area(points: np.ndarray, faces: np.ndarray) -> float:
     return float(_triangle_areas(points, faces).sum())
-
-
-def garmentcode_lying_on(gf: GarmentFile, body, edge_length: float = 0.03) -> dict[str, str]:
-    """isLyingOn of a GarmentCode file's panels from their own 3D placement (``Panel.to_world``).
-
-    GarmentCode's flat arrangement keeps panels well off the body, so each panel faces the body
-    along its own normal: body vertices are projected into the panel plane and each triangle takes
-    the zone of the nearest projected vertex.
-    """
-    zones, top = vertex_zones(body), upper_chest(body)
-    hull, area, placed = {}, {}, {}
-    for name, panel in gf.panels.items():
-        mesh = mesh_panel(panel, edge_length)
-        placed[name] = panel.to_world(mesh.vertices2d)
-        area[name] = _area(placed[name], mesh.faces)
-        rot = Rotation.from_euler("XYZ", panel.rotation, degrees=True)
-        flat = rot.inv().apply(body.vertices - panel.translation)[:, :2]
-        shares = zone_shares(mesh.vertices2d, mesh.faces, cKDTree(flat), zones)
-        hull[name] = hull_from_shares(shares, placed[name][:, 1].max() >= top)
-    return settle_by_seams(hull, placed, area, gf.stitches)

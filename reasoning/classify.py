@@ -11,6 +11,7 @@ pair of patterns of one seam-connected component, ``x isSewedWith x`` included (
 
 from __future__ import annotations
 
+import os
 import time
 from collections import defaultdict
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -18,7 +19,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 import pyoxigraph as ox
 
 from kb.errors import InputError
-from kb.namespaces import GARMENT, RDF, Graphs
+from kb.namespaces import GARMENT, OWL, RDF, Graphs
 from kb.store import GarmentStore
 from reasoning import owl
 from reasoning.closure import GarmentFacts, module_ntriples, read_garments
@@ -80,34 +81,40 @@ def sewed_pairs(garments: list[GarmentFacts]) -> set[tuple[str, str]]:
 
 
 def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts], executor: Executor | None):
+    counting = can_count(tbox)
     groups: dict[tuple, list[GarmentFacts]] = defaultdict(list)
     for garment in garments:
-        groups[garment.signature()].append(garment)
-    reps = [members[0] for members in groups.values()]
+        groups[garment.signature(counting)].append(garment)
+    reps = [members[0] if counting else members[0].reduced() for members in groups.values()]
     chunks = [reps[i:i + CHUNK] for i in range(0, len(reps), CHUNK)]
+    jobs = [(tbox, reasoner, c) for c in chunks]
     if executor is None and len(chunks) > 1:
-        with ProcessPoolExecutor(max_workers=min(len(chunks), 2)) as pool:
-            results = list(pool.map(_reason_chunk, [(tbox, reasoner, c) for c in chunks]))
-    elif executor is None:
-        results = [_reason_chunk((tbox, reasoner, c)) for c in chunks]
+        with ProcessPoolExecutor(max_workers=min(len(chunks), os.cpu_count() or 1)) as pool:
+            results = list(pool.map(_reason_chunk, jobs))
     else:
-        results = list(executor.map(_reason_chunk, [(tbox, reasoner, c) for c in chunks]))
+        results = list((executor.map if executor else map)(_reason_chunk, jobs))
     failed = [c for c, r in zip(chunks, results) if r is None]
     if failed:
         bad = [g for c in failed for g in _locate(tbox, reasoner, c)]
-        raise InconsistentError(_clash_message([m for g in bad for m in groups[g.signature()]], tbox))
+        raise InconsistentError(_clash_message([m for g in bad for m in groups[g.signature(counting)]], tbox))
     types: dict[str, set] = {}
-    depths = results[0][1] if results else {}
     for rep_types, _ in results:
         types.update(rep_types)
-    for members in groups.values():
-        rep = members[0]
-        rep_order = rep.canonical()
+    for rep, members in zip(reps, groups.values()):
+        by_key = {p.key: types[p.iri] for p in rep.patterns}  # equal keys, equal classes
         for garment in members:
             types[garment.iri] = types[rep.iri]
-            for i, j in zip(garment.canonical(), rep_order):
-                types[garment.patterns[i].iri] = types[rep.patterns[j].iri]
-    return types, depths
+            types.update((p.iri, by_key[p.key]) for p in garment.patterns)
+    return types, results[0][1] if results else {}
+
+
+def can_count(tbox: bytes) -> bool:
+    """Whether the TBox can tell two patterns with the same hulls and types apart by number
+    (cardinality restrictions or functional part-of/lying-on properties)."""
+    text = tbox.decode()
+    functional = any(f"<{GARMENT}{p}> <{RDF}type> <{OWL}{kind}Property>" in text
+                     for p in ("hasPart", "isPartOf", "isLyingOn") for kind in ("Functional", "InverseFunctional"))
+    return functional or "Cardinality>" in text
 
 
 def _reason_chunk(job) -> tuple[dict, dict] | None:

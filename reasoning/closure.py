@@ -45,13 +45,18 @@ class GarmentFacts:
     patterns: list = field(default_factory=list)
     sewn: list = field(default_factory=list)
 
-    def signature(self) -> tuple:
-        """What determines the garment's classes: its types and the multiset of its pattern keys."""
-        return tuple(sorted(self.types)), tuple(sorted(p.key for p in self.patterns))
+    def signature(self, counting: bool = True) -> tuple:
+        """What determines the garment's classes: its types and the multiset of its pattern keys
+        (their set, where the TBox cannot count patterns)."""
+        keys = [p.key for p in self.patterns]
+        return tuple(sorted(self.types)), tuple(sorted(keys if counting else set(keys)))
 
-    def canonical(self) -> list[int]:
-        """Pattern positions sorted by key: equal signatures correspond position by position."""
-        return sorted(range(len(self.patterns)), key=lambda i: self.patterns[i].key)
+    def reduced(self) -> GarmentFacts:
+        """The garment with one pattern per key: same classes where the TBox cannot count."""
+        first = {}
+        for p in self.patterns:
+            first.setdefault(p.key, p)
+        return GarmentFacts(self.iri, self.name, self.types, list(first.values()))
 
 
 def read_garments(store: GarmentStore) -> list[GarmentFacts]:

@@ -106,7 +106,8 @@ class Condition:
     """A class definition in the fragment the garment classes use, as a small tree.
 
     ``op``: "and"/"or" (``args``), "not" (``args[0]``), "part" (∃hasPart.``args[0]``),
-    "on" (∃isLyingOn.{``hulls``}), "class" (the named class ``name``), "other" (anything else).
+    "on" (∃isLyingOn.{``hulls``}), "hulls" (the nominals {``hulls``}), "class" (the named class
+    ``name``), "other" (anything else).
     """
 
     op: str

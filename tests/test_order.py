@@ -1,5 +1,7 @@
 """Dressing order: the default rule with explicit overrides, layers, cycles (reasoning.order/layers)."""
 
+import json
+
 import pyoxigraph as ox
 import pytest
 
@@ -8,6 +10,7 @@ from kb.namespaces import RDF, RDFS, Graphs, g, instance
 from kb.store import GarmentStore
 from reasoning.layers import layers
 from reasoning.order import CycleError
+from seamantic.cli import main
 
 TYPE, LABEL = ox.NamedNode(RDF + "type"), ox.NamedNode(RDFS + "label")
 GARMENTS = {"shirt": ["front", "back", "collar"], "trousers": ["left", "right"], "pullover": ["front", "back"]}
@@ -99,3 +102,15 @@ def test_cycle_through_three_garments():
     store = outfit([("trousers", "shirt"), ("pullover", "trousers"), ("shirt", "pullover")], [])
     with pytest.raises(CycleError, match="cycle: "):
         layers(store, instance("outfit", "fig6").value)
+
+
+def test_cli_layers_imports_library_fig6(tmp_path, capsys):
+    assert main(["layers", "fig6", "--store", str(tmp_path / "store"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    layer = {r["pattern"]: r["layer"] for r in out["patterns"]}
+    source = {r["pattern"]: r["source"] for r in out["patterns"]}
+    assert out["outfit"] == "fig6" and layer["shirt/collar"] == 3 and source["shirt/collar"] == "explicit"
+    pullover = {n: v for n, v in layer.items() if n.startswith("pullover/")}
+    assert pullover and set(pullover.values()) == {2}
+    assert {v for n, v in layer.items() if n.startswith("shirt/") and n != "shirt/collar"} == {0}
+    assert all(s == "default" for n, s in source.items() if n != "shirt/collar")
