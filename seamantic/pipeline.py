@@ -17,23 +17,43 @@ from kb.namespaces import Graphs, g
 from kb.pattern import GarmentFile
 from kb.store import GarmentStore
 from physics.body import Body, body_from_spec
+from physics.hull import SegmentHull, segment_hulls
 from physics.lying_on import garmentcode_lying_on
+from physics.placement import place_garment
+from physics.sdf import SDF
 
 DEFAULT_BODY = "mannequin:mean"
 """The body that GarmentCode placements (and the library's) are made around: an equivalent of
 GarmentCode's mean body, generated from its measurements."""
 
 
+PLACEMENT_EDGE = 0.03
+"""Edge length (m) of the pattern meshes that pre-positioning uses to find isLyingOn."""
+
+
 @lru_cache(maxsize=4)
-def _body(spec: str) -> Body:
-    return body_from_spec(spec)
+def _body(spec: str) -> tuple[Body, dict[str, SegmentHull], SDF]:
+    body = body_from_spec(spec)
+    return body, segment_hulls(body), SDF.from_mesh(body.mesh, 0.01)
+
+
+def lying_on(gf: GarmentFile, body: str = DEFAULT_BODY) -> dict[str, str]:
+    """The hull each pattern of ``gf`` mostly lies on, by geometry.
+
+    A garment with anchors is pre-positioned on ``body`` and each pattern lies on the hull that
+    pre-positioning wraps it around (the paper's reading of isLyingOn); a garment without anchors (a
+    GarmentCode file) is judged from its own 3D placement around the body.
+    """
+    shape, hulls, sdf = _body(body)
+    if any(panel.anchor is not None for panel in gf.panels.values()):
+        return place_garment(gf, shape, hulls, edge_length=PLACEMENT_EDGE, sdf=sdf).hull
+    return garmentcode_lying_on(gf, shape)
 
 
 def geometry_quads(gf: GarmentFile, body: str = DEFAULT_BODY) -> list[Quad]:
-    """``isLyingOn`` of every pattern of ``gf``, from its 3D placement around ``body``, in
-    ``graph/geometry``."""
+    """``isLyingOn`` of every pattern of ``gf`` (see :func:`lying_on`), in ``graph/geometry``."""
     iris = pattern_iris(gf)
-    lying = garmentcode_lying_on(gf, _body(body))
+    lying = lying_on(gf, body)
     return [Quad(iris[panel], g("isLyingOn"), g(hull), Graphs.GEOMETRY)
             for panel, hull in lying.items()]
 
