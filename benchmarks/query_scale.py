@@ -1,14 +1,13 @@
 """The query library at scale: 1k, 10k and 100k garments in oxigraph, beside rdflib and owlready2.
 
-Collections are copies of the bundled library garments and the 200 shared GarmentCode samples,
-parsed by ``kb.garmentcode``. Each copy is written as N-Quads in the project's vocabulary:
-garments, patterns (isPartOf/hasPart), seams with their two sides (the sewn edges only, not whole
-outlines, to keep 100k garments within memory), one anchor per covered hull (2% of garments miss
-one), ``isLyingOn`` in graph/geometry from the panel's label and name, and the reasoner's output
-materialised as it would write it: garment classes (the sample's ``expected_class`` or the
-library type, plus UpperGarment above Shirt/Pullover/Jacket) and pattern classes in
-graph/inferred. One garment in 200 is dressed in a three-garment outfit whose graph/order holds
-the default pattern order, one explicit override and the layers (every 50th outfit has a cycle).
+Collections are copies of templates: the bundled library garments and outfits and the 200 shared
+GarmentCode samples, imported with geometry (``isLyingOn``), classified by HermiT and ordered once
+(``seamantic.pipeline.import_with_geometry``, ``reasoning.classify``, ``reasoning.order``). Each copy's
+asserted quads are what the importer writes for the template under a new source
+(``kb.extract.garment_file_quads`` / ``outfit_quads``), less what no library query reads (``DROPPED``:
+edge geometry, edge types and labels, ``owl:NamedIndividual``, anchor coordinates, sewing pairs);
+its geometry, inferred and order quads are the template's, renamed to the copy. The summary graph is
+then computed over the whole collection (``reasoning.summary.summarise``) and timed apart.
 
     python benchmarks/query_scale.py [--sizes 1000,10000,100000] [--other-engines-upto 10000]
 """
@@ -16,159 +15,124 @@ the default pattern order, one explicit override and the layers (every 50th outf
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import multiprocessing as mp
 import resource
 import statistics
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import pyoxigraph as ox
-import yaml
 
+from kb.extract import LABEL, TYPE, garment_file_quads, outfit_quads
 from kb.garmentcode import load_garment_file
-from kb.library import library_garments
-from kb.namespaces import GARMENT, ID, RDF, RDFS, XSD, Graphs
+from kb.library import library_garments, library_outfits
+from kb.namespaces import ID, OWL, Graphs, g
+from kb.outfit import load_outfit_file
 from kb.store import GarmentStore
 from queries.endpoint import prologue, with_values
 from queries.library import library
-from queries.runner import run_query
+from queries.runner import prepare, run_query
+from reasoning.classify import classify
+from reasoning.order import compute_order
+from reasoning.summary import summarise
+from seamantic.pipeline import import_with_geometry
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "garmentcode-samples"
 TIMEOUT_S = 60.0
-UPPER = {"Shirt", "Pullover", "Jacket"}
-BOTTOM_CLASSES = {"Trousers": "legs", "Jumpsuit": "legs", "Skirt": "both", "Dress": "both"}
+DROPPED = {g(p) for p in ("startVertex", "endVertex", "curvature", "length", "vertexCount", "anchorU",
+                          "anchorV", "upU", "upV", "isDirectlySewedWith", "isSewedWith")}
+"""Predicates no library query (nor the summary) reads; with edge types, edge labels and
+owl:NamedIndividual declarations they are left out of the copies."""
+_DROPPED_TYPES = {g("Edge"), ox.NamedNode(OWL + "NamedIndividual")}
 
 
-@dataclass
+def _kept(q: ox.Quad) -> bool:
+    if q.predicate in DROPPED:
+        return False
+    if q.predicate == TYPE:
+        return q.object not in _DROPPED_TYPES
+    return not (q.predicate == LABEL and "/edge/" in q.subject.value)
+
+
+@dataclasses.dataclass
 class Template:
-    """One garment to copy: its file, class, panels with hull and pattern class, and seams."""
+    """A garment file or an outfit: how to write a copy's asserted quads, and the template's derived
+    quads (N-Quads text) with the IRI prefixes to rename."""
 
-    path: str
-    stem: str
-    name: str
-    classes: list[str]
-    panels: dict[str, tuple[str, str]]
-    seams: list[tuple[tuple[str, int], tuple[str, int]]]
+    source: str
+    garments: int
+    asserted: object
+    derived: str
+    prefixes: tuple[str, ...]
 
-
-def hull_of(panel: str, label: str | None, garment_class: str) -> tuple[str, str]:
-    """(hull, pattern class) for a panel, from its label (body/leg/arm) or name, as geometry finds."""
-    name = panel.lower()
-    words = set(name.replace("-", "_").split("_"))
-    side = "left" if words & {"left", "l"} or name.startswith("left") else "right"
-    if label == "leg" or label is None and any(w in name for w in ("pant", "skirt", "leg")):
-        if BOTTOM_CLASSES.get(garment_class) == "legs":
-            return f"{side}Leg", "LegPattern"
-        return "bothLegs", "LegPattern"
-    if label == "arm" or "sleeve" in name or "cuff" in name:
-        return f"{side}Arm", "Sleeve"
-    if "collar" in name or "neck" in name:
-        return "neck", "Collar"
-    return "torso", "TorsoPattern"
+    def copy(self, k: int) -> bytes:
+        """N-Quads of copy ``k`` (source ``<source>-c<k>``)."""
+        new = f"{self.source}-c{k}"
+        text = ox.serialize([q for q in self.asserted(new) if _kept(q)], format=ox.RdfFormat.N_QUADS).decode()
+        derived = self.derived
+        for prefix in self.prefixes:
+            derived = derived.replace(prefix.format(self.source), prefix.format(new))
+        return (text + derived).encode()
 
 
-def templates() -> list[Template]:
-    files = [(p, None) for p in library_garments().values()]
-    for folder in sorted(SAMPLES.iterdir()) if SAMPLES.is_dir() else []:
-        labels = folder / "labels.yaml"
-        if labels.is_file():
-            spec = next(folder.glob("*_specification.json"))
-            files.append((spec, yaml.safe_load(labels.read_text())["expected_class"]))
+def templates() -> tuple[list[Template], float]:
+    """The templates, built once into a store with geometry, classes and order; and the seconds it took."""
+    start = time.perf_counter()
+    store = GarmentStore(None)
+    samples = sorted(SAMPLES.glob("*/*_specification.json"))
+    import_with_geometry(store, ["library", *samples])
+    classify(store)
+    compute_order(store)
+    derived = {}
+    for graph in (Graphs.GEOMETRY, Graphs.INFERRED, Graphs.ORDER):
+        for q in store.store.quads_for_pattern(None, None, None, graph):
+            if q.predicate in DROPPED:
+                continue
+            rest = q.subject.value[len(ID):].split("/")
+            key = rest[1] if rest[0] == "outfit" else rest[0]
+            derived.setdefault(key, []).append(q)
     out = []
-    for path, expected in files:
+    for path in [*library_garments().values(), *samples]:
         gf = load_garment_file(path)
-        for garment in gf.garments:
-            cls = expected or garment.type or "UpperGarment"
-            classes = [cls] + (["UpperGarment"] if cls in UPPER else [])
-            panels = {p: hull_of(p, gf.panels[p].label, cls) for p in garment.panels}
-            seams = [(s.a, s.b) for s in gf.stitches if s.a[0] in panels]
-            out.append(Template(str(gf.path), gf.source, garment.name, classes, panels, seams))
-    return out
+        out.append(Template(gf.source, len(gf.garments),
+                            lambda s, gf=gf: garment_file_quads(dataclasses.replace(gf, source=s)),
+                            _nquads(derived.get(gf.source, [])), (f"{ID}{{}}/",)))
+    for path in library_outfits().values():
+        o = load_outfit_file(path)
+        out.append(Template(o.name, len(o.garments), lambda s, o=o: outfit_quads(_renamed(o, s)),
+                            _nquads(derived.get(o.name, [])),
+                            (f"{ID}{{}}/", f"{ID}outfit/{{}}/", f"{ID}outfit/{{}}>")))
+    return out, time.perf_counter() - start
 
 
-def _lines(t: Template, copy: int, anchored: bool) -> list[str]:
-    """N-Quads of one copy of a template (its source is ``<stem>-c<copy>``)."""
-    A, GEO, INF = (f"<{gr.value}>" for gr in (Graphs.ASSERTED, Graphs.GEOMETRY, Graphs.INFERRED))
-    base = f"{ID}{t.stem}-c{copy}/{t.name}"
-    gar, ty = f"<{base}>", f"<{RDF}type>"
-    lines = [f'{gar} {ty} <{GARMENT}Garment> {A} .',
-             f'{gar} <{RDFS}label> "{t.name}" {A} .',
-             f'{gar} <{GARMENT}sourceFile> "{t.path}" {A} .']
-    lines += [f"{gar} {ty} <{GARMENT}{c}> {INF} ." for c in t.classes]
-    covered = set()
-    for panel, (hull, pclass) in t.panels.items():
-        p = f"<{base}/{panel}>"
-        lines += [f"{p} {ty} <{GARMENT}ClothPattern> {A} .", f'{p} <{RDFS}label> "{panel}" {A} .',
-                  f"{p} <{GARMENT}isPartOf> {gar} {A} .", f"{gar} <{GARMENT}hasPart> {p} {A} .",
-                  f"{p} <{GARMENT}isLyingOn> <{GARMENT}{hull}> {GEO} .",
-                  f"{p} {ty} <{GARMENT}{pclass}> {INF} ."]
-        if hull not in covered and (anchored or covered):
-            covered.add(hull)
-            lines += [f"{p} <{GARMENT}hasAnchor> <{base}/{panel}/anchor> {A} .",
-                      f"<{base}/{panel}/anchor> <{GARMENT}anchorSegment> <{GARMENT}{hull}> {A} ."]
-    for k, sides in enumerate(t.seams):
-        seam = f"<{ID}{t.stem}-c{copy}/seam/{k}>"
-        lines.append(f"{seam} {ty} <{GARMENT}Seam> {A} .")
-        for panel, index in sides:
-            edge = f"<{base}/{panel}/edge/{index}>"
-            lines += [f"{seam} <{GARMENT}seamSide> {edge} {A} .",
-                      f"<{base}/{panel}> <{GARMENT}hasEdge> {edge} {A} .",
-                      f'{edge} <{GARMENT}edgeIndex> "{index}"^^<{XSD}integer> {A} .']
-    return lines
+def _renamed(o, name: str):
+    garments = {k: dataclasses.replace(gf, source=name) for k, gf in o.garments.items()}
+    return dataclasses.replace(o, name=name, garments=garments)
 
 
-def _outfit_lines(k: int, garments: list[tuple[Template, int]]) -> list[str]:
-    """An outfit of three garments, each over the previous, with pattern order and layers."""
-    A, O = f"<{Graphs.ASSERTED.value}>", f"<{Graphs.ORDER.value}>"
-    o = f"<{ID}outfit/o{k}>"
-    bases = [f"{ID}{t.stem}-c{c}/{t.name}" for t, c in garments]
-    lines = [f"{o} <{RDF}type> <{GARMENT}Outfit> {A} ."]
-    lines += [f"{o} <{GARMENT}hasGarment> <{b}> {A} ." for b in bases]
-    patterns = [[f"<{b}/{p}>" for p in t.panels] for b, (t, _) in zip(bases, garments)]
-    pairs = {}
-    for i in range(1, len(bases)):
-        lines.append(f"<{bases[i]}> <{GARMENT}isDressedAfter> <{bases[i - 1]}> {A} .")
-        pairs.update({(x, y): "default" for x in patterns[i] for y in patterns[i - 1]})
-    collar, over = patterns[1][0], patterns[2][0]  # a pattern of the middle garment over the outer one
-    pairs.pop((over, collar), None)
-    pairs[(collar, over)] = "explicit"
-    if k % 50 == 0:
-        pairs[(patterns[0][0], patterns[2][-1])] = "explicit"
-    for n, ((x, y), source) in enumerate(pairs.items()):
-        node = f"<{ID}outfit/o{k}/order/{n}>"
-        lines += [f"{x} <{GARMENT}isDressedAfterP> {y} {O} .", f"{node} <{RDF}type> <{GARMENT}PatternOrder> {O} .",
-                  f"{node} <{GARMENT}afterPattern> {x} {O} .", f"{node} <{GARMENT}beforePattern> {y} {O} .",
-                  f'{node} <{GARMENT}orderSource> "{source}" {O} .']
-    layer = {p: i for i, ps in enumerate(patterns) for p in ps}
-    layer[collar] = layer[over] + 1
-    lines += [f'{p} <{GARMENT}layer> "{n}"^^<{XSD}integer> {O} .' for p, n in layer.items()]
-    return lines
+def _nquads(quads: list[ox.Quad]) -> str:
+    return ox.serialize(quads, format=ox.RdfFormat.N_QUADS).decode()
 
 
 def collection(size: int, temps: list[Template]):
-    """N-Quads chunks (bytes) of ``size`` garments, and the params the queries are run with."""
-    chunk, in_outfit = [], []
-    for i in range(size):
-        t = temps[i % len(temps)]
-        copy = i // len(temps)
-        chunk += _lines(t, copy, anchored=i % 50 != 7)
-        if i % 200 < 3 and len(t.panels) > 0:
-            in_outfit.append((t, copy))
-        if len(in_outfit) == 3:
-            chunk += _outfit_lines(i // 200, in_outfit)
-            in_outfit = []
-        if len(chunk) > 200_000:
-            yield ("\n".join(chunk) + "\n").encode()
+    """N-Quads chunks (bytes) of about ``size`` garments: the templates' copies in turn."""
+    chunk, garments, k = [], 0, 0
+    while garments < size:
+        t = temps[k % len(temps)]
+        chunk.append(t.copy(k // len(temps)))
+        garments += t.garments
+        k += 1
+        if len(chunk) >= 2000:
+            yield b"".join(chunk)
             chunk = []
-    yield ("\n".join(chunk) + "\n").encode()
+    yield b"".join(chunk)
 
 
-def params_for(temps: list[Template]) -> dict[str, str]:
-    shirt = next(t for t in temps if "UpperGarment" in t.classes and len(t.panels) > 3)
-    return {"class": "g:Dress", "hull": "g:leftLeg", "outfit": "id:outfit/o0", "n": "20",
-            "garment": f"{ID}{shirt.stem}-c0/{shirt.name}", "source": Path(temps[0].path).name}
+def params_for() -> dict[str, str]:
+    return {"class": "g:Dress", "hull": "g:leftLeg", "outfit": "id:outfit/fig6-c0", "n": "20",
+            "garment": "id:shirt-c0/shirt", "source": "shirt.json"}
 
 
 def _timed(run, repeats: int, budget_s: float) -> list[float]:
@@ -260,45 +224,55 @@ def main(argv: list[str] | None = None) -> int:
                         help="run rdflib and owlready2 at sizes up to this (0: never)")
     parser.add_argument("--repeats", type=int, default=20, help="oxigraph runs per query")
     args = parser.parse_args(argv)
-    temps = templates()
-    params = params_for(temps)
-    lib = library()
-    print(f"{len(temps)} garment templates; params {params}", flush=True)
+    temps, built = templates()
+    params, lib = params_for(), library()
+    print(f"{len(temps)} templates imported with geometry, classified (HermiT) and ordered once in "
+          f"{built:.1f} s; copies reuse their inferred, geometry and order quads; params {params}", flush=True)
     rows, ok = [], True
     for size in (int(s) for s in args.sizes.split(",")):
-        data = list(collection(size, temps))
-        store = GarmentStore(None)
-        start = time.perf_counter()
-        for part in data:
+        store, keep, load, made = GarmentStore(None), [], 0.0, time.perf_counter()
+        for part in collection(size, temps):
+            start = time.perf_counter()
             store.store.bulk_load(part, format=ox.RdfFormat.N_QUADS)
-        load = time.perf_counter() - start
-        quads = store.count()
-        print(f"\n{size} garments: {quads} quads, oxigraph load {load:.1f} s", flush=True)
+            load += time.perf_counter() - start
+            if size <= args.other_engines_upto:
+                keep.append(part)
+        made = time.perf_counter() - made - load
+        start = time.perf_counter()
+        summary = summarise(store)
+        summarised = time.perf_counter() - start
+        garments = sum(1 for _ in store.store.quads_for_pattern(None, TYPE, g("Garment"), Graphs.ASSERTED))
+        print(f"\n{size} garments ({garments}): {len(store.store)} quads, oxigraph bulk load {load:.1f} s "
+              f"(writing the copies {made:.1f} s), summary {summary} triples in {summarised:.1f} s", flush=True)
         ok &= size < 100_000 or load <= 60
         bound = {}
         for name, q in lib.items():
-            values = {p.name: params[p.name] for p in q.params}
-            bound[name] = prologue() + with_values(q.text, q.bind(values))
+            values = {p.name: params[p.name] for p in q.params if p.default is None}
+            query, terms, _ = prepare(name, values, False)
+            bound[name] = prologue() + with_values(query.text, terms)
             times = _timed(lambda: run_query(store, name, values), args.repeats, 10.0)
-            inline = _timed(lambda: list(store.query(bound[name])), args.repeats, 10.0)
-            rows.append([size, name, statistics.median(times), _p95(times), _ms(inline)])
-            ok &= size < 100_000 or (rows[-1][2] <= 0.1 and rows[-1][3] <= 0.5)
+            subs = _timed(lambda: list(store.query(query.text, terms)), args.repeats, 10.0)
+            rows.append([size, name, len(run_query(store, name, values).rows), statistics.median(times),
+                         _p95(times), _ms(subs)])
+            ok &= size < 100_000 or (rows[-1][3] <= 0.1 and rows[-1][4] <= 0.5)
         others = {}
-        if size <= args.other_engines_upto:
+        if keep:
             for engine in ("rdflib", "owlready2"):
-                others[engine] = other_engine(engine, data, bound)
-                print(f"  {engine} load: {_ms([others[engine][0]]) if not isinstance(others[engine][0], str) else 'timeout'} ms",
-                      flush=True)
+                others[engine] = other_engine(engine, keep, bound)
+                load_s = others[engine][0]
+                print(f"  {engine} load: {load_s if isinstance(load_s, str) else f'{load_s:.1f} s'}", flush=True)
         for row in rows:
             if row[0] == size:
                 row += [_ms(others[e][1][row[1]]) if e in others else "-" for e in ("rdflib", "owlready2")]
-        del store, data
-    print("\noxigraph: params through substitutions (median, p95); oxigraph VALUES: the same params as a "
-          "VALUES block in the WHERE group (median); rdflib, owlready2: VALUES block (median of 3)")
-    print(f"{'size':>7}  {'query':<24} {'oxigraph ms':>12} {'p95 ms':>8} {'VALUES ms':>10} {'rdflib ms':>10} "
-          f"{'owlready2 ms':>12}")
-    for size, name, med, p95, values_ms, rdf, owl in rows:
-        print(f"{size:>7}  {name:<24} {med * 1000:>12.1f} {p95 * 1000:>8.1f} {values_ms:>10} {rdf:>10} {owl:>12}")
+        del store, keep
+    print("\noxigraph: the runner (params as a VALUES block first in the WHERE group; median, p95); "
+          "substitutions: the same params through pyoxigraph's substitutions (median); rdflib, owlready2: "
+          "VALUES block (median of 3); pages of 100 rows")
+    print(f"{'size':>7}  {'query':<24} {'rows':>5} {'oxigraph ms':>12} {'p95 ms':>8} {'subst. ms':>10} "
+          f"{'rdflib ms':>10} {'owlready2 ms':>12}")
+    for size, name, n, med, p95, subs_ms, rdf, owl in rows:
+        print(f"{size:>7}  {name:<24} {n:>5} {med * 1000:>12.1f} {p95 * 1000:>8.1f} {subs_ms:>10} {rdf:>10} "
+              f"{owl:>12}")
     print(f"\npeak RSS {peak_rss_mib():.0f} MiB (this process and its engine workers)")
     measured = any(r[0] >= 100_000 for r in rows)
     print("100k targets (load <= 60 s, median <= 100 ms, p95 <= 500 ms):",

@@ -40,6 +40,8 @@ class Graphs:
     """What the DL reasoner infers: rdf:type of garments and patterns, isSewedWith."""
     ORDER = NamedNode(GRAPH + "order")
     """The stratified default rule: isDressedAfterP with its source, and layer numbers."""
+    SUMMARY = NamedNode(GRAPH + "summary")
+    """Per-garment summaries for selective queries (hull profile, pattern count, missing anchors)."""
 
 
 PREFIXES = {

@@ -22,6 +22,7 @@ import pyoxigraph as ox
 from kb.errors import InputError
 from kb.namespaces import PREFIXES
 from kb.store import GarmentStore
+from queries.binding import with_values
 from queries.runner import Result, prepare, to_result
 
 TIMEOUT_S = 60.0
@@ -86,33 +87,6 @@ class Endpoint:
 def prologue() -> str:
     """PREFIX declarations for the project prefixes (the embedded store gets them as an argument)."""
     return "".join(f"PREFIX {p}: <{ns}>\n" for p, ns in PREFIXES.items())
-
-
-# What can hold a brace that does not open a group: comments, strings, IRIs; and parentheses,
-# inside which a SELECT expression's EXISTS { } sits.
-_TOKENS = re.compile("|".join([
-    r"#[^\n]*",                                  # comment
-    r'"""[\s\S]*?"""', r"'''[\s\S]*?'''",        # long strings
-    r'"(?:[^"\\\n]|\\.)*"', r"'(?:[^'\\\n]|\\.)*'",  # strings
-    r'<[^<>"{}|^`\\\x00-\x20]*>',                 # IRI
-    r"[(){]",
-]))
-
-
-def with_values(text: str, bindings: dict[str, ox.NamedNode | ox.Literal]) -> str:
-    """The query with ``VALUES (?a ?b) { (<iri> "lit") }`` first in its WHERE group, built from
-    checked terms in their N-Triples form."""
-    if not bindings:
-        return text
-    names = " ".join(f"?{ox.Variable(name).value}" for name in bindings)
-    terms = " ".join(str(term) for term in bindings.values())
-    depth = 0
-    for token in _TOKENS.finditer(text):
-        depth += {"(": 1, ")": -1}.get(token.group(), 0)
-        if token.group() == "{" and depth == 0:
-            at = token.end()
-            return f"{text[:at]}\n  VALUES ({names}) {{ ({terms}) }}\n{text[at:]}"
-    raise InputError("the query has no WHERE group to bind params in")
 
 
 def run_remote(endpoint: Endpoint, name_or_path: str | Path, params: dict[str, str] | None = None,

@@ -8,6 +8,12 @@ Each file starts with a comment block::
 
 A param's type (``IRI``, ``xsd:string`` or ``xsd:integer``) decides how a ``key=value`` string
 becomes an RDF term; the value is checked and bound as a term, never pasted into the query text.
+
+A query over a whole collection is paged: ``# page: 100`` in its header gives it the params
+``limit`` (default 100) and ``offset`` (default 0), and its text ends with ``LIMIT ?limit OFFSET ?offset``,
+which ``paged_text`` fills with the checked, non-negative integers. Pages follow the store's order,
+which is stable while the store is unchanged (sorting a whole collection would cost more than the
+query; the small answers of the other queries are sorted).
 """
 
 from __future__ import annotations
@@ -26,11 +32,13 @@ LIBRARY_DIR = Path(__file__).resolve().parent
 
 PARAM_TYPES = ("IRI", "xsd:string", "xsd:integer")
 
-_HEADER = re.compile(r"#\s*(name|answers|param)\s*([A-Za-z_][A-Za-z0-9_]*)?\s*:\s*(.*)$")
+_HEADER = re.compile(r"#\s*(name|answers|param|page)\s*([A-Za-z_][A-Za-z0-9_]*)?\s*:\s*(.*)$")
 _PARAM = re.compile(r"(\S+)\s*(?:—|--|-)\s*(.*)$")
 _IRI_FORBIDDEN = re.compile(r'[\x00-\x20<>"{}|^`\\]')
 _CURIE = re.compile(r"([A-Za-z][A-Za-z0-9_-]*):(.*)$", re.S)
 _INTEGER = re.compile(r"[+-]?[0-9]+")
+_PAGE_CLAUSE = "LIMIT ?limit OFFSET ?offset"
+PAGE_PARAMS = ("limit", "offset")
 
 
 @dataclass(frozen=True)
@@ -40,6 +48,7 @@ class Param:
     name: str
     type: str
     meaning: str
+    default: str | None = None
 
     def term(self, value: str, query: str) -> NamedNode | Literal:
         """The RDF term for a ``--param`` string; bad values raise InputError naming query and param."""
@@ -80,6 +89,8 @@ class Query:
     params: tuple[Param, ...]
     text: str
     path: Path
+    page: int | None = None
+    """Default rows per page of a paged query; None for a query that is not paged."""
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -89,13 +100,24 @@ class Query:
         raise InputError(f"query {self.name!r}: unknown param {name!r} (its params: {known})")
 
     def bind(self, values: dict[str, str]) -> dict[str, NamedNode | Literal]:
-        """Checked RDF terms for all declared params; unknown or missing params raise InputError."""
+        """Checked RDF terms for all declared params but the page ones; unknown or missing params
+        raise InputError."""
         terms = {name: self.param(name).term(value, self.name) for name, value in values.items()}
-        missing = [p.name for p in self.params if p.name not in values]
+        missing = [p.name for p in self.params if p.name not in values and p.default is None]
         if missing:
             raise InputError(f"query {self.name!r}: missing param {', '.join(missing)} "
                              f"(give --param {missing[0]}=VALUE)")
-        return terms
+        return {name: term for name, term in terms.items() if name not in PAGE_PARAMS}
+
+    def paged_text(self, values: dict[str, str]) -> str:
+        """The text with its page clause filled from ``limit``/``offset`` (or their defaults)."""
+        if self.page is None:
+            return self.text
+        limit, offset = (int(self.param(n).term(values.get(n, self.param(n).default), self.name).value)
+                         for n in PAGE_PARAMS)
+        if limit < 0 or offset < 0:
+            raise InputError(f"query {self.name!r}: limit and offset must not be negative")
+        return self.text.replace(_PAGE_CLAUSE, f"LIMIT {limit} OFFSET {offset}")
 
 
 def parse_query_file(path: Path) -> Query:
@@ -104,7 +126,7 @@ def parse_query_file(path: Path) -> Query:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read the query ({exc})") from None
-    name, answers, params = path.stem, "", []
+    name, answers, params, page = path.stem, "", [], None
     for line in text.splitlines():
         if not line.startswith("#"):
             break
@@ -116,13 +138,20 @@ def parse_query_file(path: Path) -> Query:
             name = rest.strip()
         elif key == "answers":
             answers = rest.strip()
+        elif key == "page":
+            if not rest.strip().isdigit() or _PAGE_CLAUSE not in text:
+                raise InputError(f"{path}: bad page line {line!r} (want '# page: ROWS' and the text "
+                                 f"ending with '{_PAGE_CLAUSE}')")
+            page = int(rest)
+            params += [Param("limit", "xsd:integer", "rows per page", str(page)),
+                       Param("offset", "xsd:integer", "rows to skip", "0")]
         else:
             typed = _PARAM.match(rest.strip())
             if pname is None or typed is None or typed.group(1) not in PARAM_TYPES:
                 raise InputError(f"{path}: bad param line {line!r} (want '# param NAME: "
                                  f"{'|'.join(PARAM_TYPES)} — meaning')")
             params.append(Param(pname, typed.group(1), typed.group(2).strip()))
-    return Query(name, answers, tuple(params), text, path)
+    return Query(name, answers, tuple(params), text, path, page)
 
 
 def library() -> dict[str, Query]:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import pyoxigraph as ox
@@ -16,6 +16,7 @@ from rdflib.plugins.sparql.parser import parseUpdate
 from kb.errors import InputError
 from kb.namespaces import PREFIXES, XSD
 from kb.store import GarmentStore
+from queries.binding import with_values
 from queries.library import Query, load_query
 
 Term = ox.NamedNode | ox.BlankNode | ox.Literal
@@ -48,9 +49,11 @@ def is_update(query: Query) -> bool:
 
 def prepare(name_or_path: str | Path, params: dict[str, str] | None,
             allow_update: bool) -> tuple[Query, dict[str, ox.NamedNode | ox.Literal], bool]:
-    """Load a query, bind its params as checked terms and tell whether it is an (allowed) update."""
+    """Load a query, bind its params as checked terms (a paged query's text gets its page clause)
+    and tell whether it is an (allowed) update."""
     query = load_query(name_or_path)
     terms = query.bind(params or {})
+    query = replace(query, text=query.paged_text(params or {}))
     update = is_update(query)
     if update and not allow_update:
         raise InputError(f"query {query.name!r} is a SPARQL update; refused without --allow-update")
@@ -63,15 +66,18 @@ def run_query(store: GarmentStore, name_or_path: str | Path, params: dict[str, s
               allow_update: bool = False) -> Result:
     """Run a library query (by name) or a ``.rq`` file over the store's union of graphs.
 
-    Params are checked against the query's header and bound through pyoxigraph's substitutions.
+    Params are checked against the query's header and bound by a ``VALUES`` block of their
+    N-Triples forms first in the WHERE group: the one mechanism for the embedded store and an
+    endpoint (``benchmarks/query_scale.py`` times it beside pyoxigraph's substitutions).
     Updates are refused unless ``allow_update``; an update run returns an empty result.
     """
+
     query, terms, update = prepare(name_or_path, params, allow_update)
     try:
         if update:
             store.update(query.text)
             return Result([])
-        return to_result(store.query(query.text, terms))
+        return to_result(store.query(with_values(query.text, terms)))
     except (SyntaxError, RuntimeError, ValueError, OSError) as exc:
         raise InputError(f"query {query.name!r}: {exc}") from None
 

@@ -21,6 +21,10 @@ from physics.hull import SegmentHull, segment_hulls
 from physics.lying_on import garmentcode_lying_on
 from physics.placement import place_garment
 from physics.sdf import SDF
+from reasoning.classify import classify
+from reasoning.order import compute_order
+from reasoning.report import ClassificationReport
+from reasoning.summary import summarise
 
 DEFAULT_BODY = "mannequin:mean"
 """The body that GarmentCode placements (and the library's) are made around: an equivalent of
@@ -62,3 +66,12 @@ def import_with_geometry(store: GarmentStore, paths: list[str | Path],
                          body: str = DEFAULT_BODY) -> list[ImportReport]:
     """Import garment files and outfits, with ``isLyingOn`` computed from geometry, in one write."""
     return import_paths(store, paths, enrich=lambda gf: geometry_quads(gf, body))
+
+
+def infer(store: GarmentStore, reasoner: str = "hermit") -> ClassificationReport:
+    """Recompute every inferred graph: classes and isSewedWith (the DL reasoner), the pattern order
+    and layers of every outfit (the default rule), and the summaries the queries start from."""
+    report = classify(store, reasoner)
+    compute_order(store)
+    summarise(store)
+    return report

@@ -15,14 +15,17 @@ import subprocess
 import sys
 import time
 import urllib.request
+from functools import cache
 from pathlib import Path
 
 from pyoxigraph import BlankNode, Literal, NamedNode, Quad
 
-from kb.importer import LIBRARY, import_paths
 from kb.namespaces import RDF, RDFS, XSD, Graphs, g, instance
 from kb.store import GarmentStore
+from reasoning.classify import classify
 from reasoning.order import compute_order
+from reasoning.summary import summarise
+from seamantic.pipeline import import_with_geometry
 
 TYPE = NamedNode(RDF + "type")
 LABEL = NamedNode(RDFS + "label")
@@ -145,19 +148,19 @@ def _layers(outfit: str, pairs) -> dict[NamedNode, int]:
     return layer
 
 
+@cache
 def library_store() -> GarmentStore:
-    """The bundled library KB: import ``library``, then order every outfit.
-
-    Not classified: without isLyingOn in graph/geometry (the placement pipeline writes it) the
-    reasoner finds the library's asserted types inconsistent.
-    """
+    """The bundled library KB, built once per test run (read it, do not change it): imported with
+    geometry, classified, ordered and summarised."""
     store = GarmentStore(None)
-    import_paths(store, [LIBRARY])
+    import_with_geometry(store, ["library"])
+    classify(store)
     compute_order(store)
+    summarise(store)
     return store
 
 
-LIBRARY_PARAMS = {"class": "g:Garment", "hull": "g:torso", "outfit": "id:outfit/fig6", "n": "6",
+LIBRARY_PARAMS = {"class": "g:Garment", "hull": "g:torso", "outfit": "id:outfit/fig6", "n": "6", "limit": "100", "offset": "0",
                   "garment": "id:fig6/shirt", "source": "garments/shirt.json"}
 """A value for every param name, naming things the library KB holds."""
 
@@ -168,10 +171,11 @@ def build_store(path=None) -> GarmentStore:
     for outfit, garments in OUTFITS.items():
         store.add([q for n in garments for q in _garment_quads(outfit, n)] + _order_quads(outfit))
     store.add([q for n in CATALOG for q in _garment_quads("catalog", n)])
+    summarise(store)
     return store
 
 
-SAMPLE_PARAMS = {"class": "g:Dress", "hull": "g:torso", "outfit": "id:outfit/layered", "n": "4",
+SAMPLE_PARAMS = {"class": "g:Dress", "hull": "g:torso", "outfit": "id:outfit/layered", "n": "4", "limit": "100", "offset": "0",
                  "garment": "id:layered/shirt", "source": "layered.json"}
 """A value for every param name the library uses, naming things the fixture holds."""
 

@@ -4,13 +4,14 @@ import csv
 import io
 import json
 
+import pyoxigraph as ox
 import pytest
 from kb_fixture import SAMPLE_PARAMS, build_store, library_store
 
 from kb.errors import InputError
 from kb.library import library_garments
 from queries.library import PARAM_TYPES, library, load_query
-from queries.runner import format_result, run_query
+from queries.runner import compact, format_result, run_query
 from seamantic.cli import main
 
 
@@ -40,7 +41,7 @@ def test_every_query_answers(store):
 
 def test_garments_of_class_reads_asserted_and_inferred(store):
     result = run_query(store, "garments-of-class", {"class": "g:Dress"})
-    assert [r[1].rsplit("/", 1)[1] for r in rows(result)] == ["dress", "skirt"]
+    assert sorted(r[1].rsplit("/", 1)[1] for r in rows(result)) == ["dress", "skirt"]
     result = run_query(store, "garments-of-class", {"class": "g:UpperGarment"})
     assert sorted(r[2] for r in rows(result)) == ["polo", "pullover", "shirt", "tee"]
 
@@ -91,9 +92,9 @@ def test_layers_are_innermost_first(store):
 
 
 def test_pattern_counts_seams_sources_anchors(store):
-    assert [(r[0].split("/id/")[1], int(r[1])) for r in
-            rows(run_query(store, "garments-min-patterns", {"n": "4"}))] == [
-        ("layered/shirt", 5), ("catalog/polo", 4), ("catalog/tee", 4), ("layered/pullover", 4)]
+    assert sorted((r[0].split("/id/")[1], int(r[1])) for r in
+                  rows(run_query(store, "garments-min-patterns", {"n": "4"}))) == [
+        ("catalog/polo", 4), ("catalog/tee", 4), ("layered/pullover", 4), ("layered/shirt", 5)]
     seams = rows(run_query(store, "garment-seams", {"garment": "id:layered/shirt"}))
     assert len(seams) == 5 and all(r[3] in "13" and r[5] in "13" for r in seams)
     assert len(rows(run_query(store, "garments-by-source", {"source": "catalog.json"}))) == 2
@@ -103,7 +104,7 @@ def test_pattern_counts_seams_sources_anchors(store):
 
 def test_similar_garments_ranked_by_shared_relations(store):
     similar = rows(run_query(store, "similar-garments", {"garment": "id:layered/shirt"}))
-    assert [(r[1].split("/id/")[1], int(r[2])) for r in similar] == [("catalog/polo", 3), ("catalog/tee", 2)]
+    assert sorted((r[1].split("/id/")[1], int(r[2])) for r in similar) == [("catalog/polo", 3), ("catalog/tee", 2)]
 
 
 @pytest.mark.parametrize("params, message", [
@@ -145,16 +146,15 @@ def test_json_and_csv_follow_the_sparql_formats(store):
     result = run_query(store, "garments-of-class", {"class": "g:Dress"})
     doc = json.loads(format_result(result, "json"))
     assert doc["head"]["vars"] == ["class", "garment", "label"]
-    first = doc["results"]["bindings"][0]
-    assert first["class"] == {"type": "uri", "value": "https://w3id.org/seamantic/garment#Dress"}
-    assert first["label"] == {"type": "literal", "value": "dress"}
+    dress = next(b for b in doc["results"]["bindings"] if b["label"]["value"] == "dress")
+    assert dress["class"] == {"type": "uri", "value": "https://w3id.org/seamantic/garment#Dress"}
     counts = json.loads(format_result(run_query(store, "class-counts", {}), "json"))
     assert counts["results"]["bindings"][0]["garments"] == {
         "type": "literal", "value": "4", "datatype": "http://www.w3.org/2001/XMLSchema#integer"}
     text = format_result(result, "csv")
     assert text.startswith("class,garment,label\r\n")
-    assert list(csv.reader(io.StringIO(text)))[1] == [
-        "https://w3id.org/seamantic/garment#Dress", "https://w3id.org/seamantic/id/looped/dress", "dress"]
+    assert ["https://w3id.org/seamantic/garment#Dress", "https://w3id.org/seamantic/id/looped/dress",
+            "dress"] in list(csv.reader(io.StringIO(text)))[1:]
     assert "g:Dress  id:looped/dress" in format_result(result, "table")
 
 
@@ -206,3 +206,50 @@ def test_library_kb_seams_sizes_and_sources(lib):
     assert {r[0].split("/id/")[1] for r in biggest} == {"jacket/jacket", "sleeves/jacket"}
     by_source = rows(run_query(lib, "garments-by-source", {"source": "garments/shirt.json"}))
     assert {r[1].split("/id/")[1].split("/")[0] for r in by_source} == {"shirt", "fig4", "fig5", "fig6", "fig8"}
+
+
+def table(result):
+    return sorted(tuple(compact(t) for t in row) for row in result.rows)
+
+
+def test_library_kb_classes_hulls_and_summary(lib):
+    """Exact rows over the classified library KB (HermiT, isLyingOn from geometry, summary graph)."""
+    assert table(run_query(lib, "class-counts", {})) == [
+        ("g:Dress", "2"), ("g:Jacket", "2"), ("g:LowerGarment", "6"), ("g:OnePiece", "2"),
+        ("g:Pullover", "2"), ("g:Shirt", "7"), ("g:Skirt", "1"), ("g:Trousers", "5"), ("g:UpperGarment", "9")]
+    assert table(run_query(lib, "asserted-not-inferred", {})) == []
+    assert table(run_query(lib, "garments-missing-anchor", {})) == []
+    assert table(run_query(lib, "garments-of-class", {"class": "g:Jacket"})) == [
+        ("g:Jacket", "id:jacket/jacket", "jacket"), ("g:Jacket", "id:sleeves/jacket", "jacket")]
+    collars = ["fig4/shirt", "fig5/shirt", "fig6/shirt", "fig8/shirt", "jacket/jacket", "shirt/shirt",
+               "sleeves/jacket"]
+    assert table(run_query(lib, "garments-on-hull", {"hull": "g:neck"})) == [
+        ("g:neck", f"id:{c}", "1") for c in collars]
+    assert table(run_query(lib, "patterns-on-hull", {"hull": "g:neck"})) == [
+        ("g:neck", f"id:{c}/collar", f"id:{c}") for c in collars]
+    assert table(run_query(lib, "garments-min-patterns", {"n": "8"})) == [
+        ("id:jacket/jacket", "8", "8"), ("id:sleeves/jacket", "8", "8")]
+    assert table(run_query(lib, "similar-garments", {"garment": "id:fig6/shirt"})) == [
+        ("id:fig6/shirt", f"id:{c}", "4") for c in collars if c != "fig6/shirt"]
+
+
+def test_library_kb_order_rows(lib):
+    fronts = [f"id:fig6/pullover/{p}" for p in ("back", "front", "left_sleeve_back", "left_sleeve_front",
+                                                 "right_sleeve_back", "right_sleeve_front")]
+    assert table(run_query(lib, "layer-overrides", {})) == [
+        ("id:outfit/fig6", "id:fig6/shirt/collar", "3", p, "2") for p in fronts]
+    assert table(run_query(lib, "order-conflicts", {})) == [
+        ("id:outfit/fig6", "contradiction", "id:fig6/shirt/collar", p) for p in fronts]
+
+
+def test_paged_queries_take_limit_and_offset(lib):
+    whole = table(run_query(lib, "garments-of-class", {"class": "g:Garment"}))
+    assert len(whole) == 17
+    pages = [rows(run_query(lib, "garments-of-class", {"class": "g:Garment", "limit": "5", "offset": str(k)}))
+             for k in range(0, 20, 5)]
+    assert [len(p) for p in pages] == [5, 5, 5, 2]
+    assert sorted(compact(ox.NamedNode(r[1])) for p in pages for r in p) == [r[1] for r in whole]
+    for bad, message in (({"limit": "-1"}, "must not be negative"), ({"offset": "x"}, "not an xsd:integer")):
+        with pytest.raises(InputError, match=message):
+            run_query(lib, "garments-of-class", {"class": "g:Garment", **bad})
+    assert not any(p.name in ("limit", "offset") for p in load_query("class-counts").params)

@@ -7,10 +7,12 @@ import json
 import sys
 
 from kb.store import DEFAULT_STORE, GarmentStore
-from reasoning.classify import InconsistentError, classify
+from reasoning.classify import InconsistentError
 from reasoning.report import render
+from seamantic.pipeline import infer
 
-HELP = "classify the store's garments and patterns (HermiT or Pellet) and write the inferred graph"
+HELP = ("classify the store's garments and patterns (HermiT or Pellet); recompute the inferred, "
+        "order and summary graphs")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -23,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     store = GarmentStore(args.store)
     try:
-        report = classify(store, args.reasoner)
+        report = infer(store, args.reasoner)
     except InconsistentError as exc:
         if args.json:
             print(json.dumps({"reasoner": args.reasoner, "inconsistent": str(exc)}))

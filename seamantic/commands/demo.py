@@ -14,11 +14,10 @@ from pathlib import Path
 
 from kb.namespaces import instance
 from kb.store import GarmentStore
-from reasoning.classify import classify
 from reasoning.layers import layers
 from reasoning.report import render
 from reasoning.validate import validate
-from seamantic.pipeline import import_with_geometry
+from seamantic.pipeline import import_with_geometry, infer
 
 HELP = "build, validate, classify and order the bundled library; write the results under --out"
 
@@ -53,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     for r in report.results:
         print(f"          {r['severity']}: {r['focus']}: {r['message']}")
 
-    classes = classify(store, args.reasoner)
+    classes = infer(store, args.reasoner)
     print(f"classify  {classes.reasoner}: {len(classes.garments)} garments in {classes.seconds:.1f} s")
     print(render(classes, "table"))
 

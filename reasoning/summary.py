@@ -1,0 +1,67 @@
+"""Summary triples that let queries start from a selective pattern instead of aggregating over
+every garment: per garment its hull profile, pattern count and the hulls it lacks an anchor for, and
+per garment class its number of garments. Computed from the store after classification (it reads
+``isLyingOn``, the anchors and the asserted and inferred types) into ``graph/summary``.
+
+Vocabulary (prefix ``g:``):
+
+- ``g:coversHull`` (Garment → bsh): a hull that one of the garment's patterns ``isLyingOn``;
+- ``g:hullProfile`` (Garment → xsd:string): the covered hulls' local names, sorted, space-separated;
+- ``g:patternCount`` (Garment → xsd:integer): the number of its patterns (``isPartOf``);
+- ``g:lacksAnchorOn`` (Garment → bsh): a covered hull that no pattern's anchor has as ``anchorSegment``;
+- ``g:garmentCount`` (class → xsd:integer): garments of each ``g:`` garment class, asserted or inferred.
+"""
+
+from __future__ import annotations
+
+from collections import Counter, defaultdict
+
+import pyoxigraph as ox
+
+from kb.namespaces import GARMENT, RDF, Graphs, g
+from kb.store import GarmentStore
+
+TYPE = ox.NamedNode(RDF + "type")
+
+
+def _objects(store: GarmentStore, predicate: str) -> dict[ox.NamedNode, set]:
+    """subject → its objects of ``g:<predicate>``, over all graphs."""
+    found = defaultdict(set)
+    for q in store.store.quads_for_pattern(None, g(predicate), None, None):
+        found[q.subject].add(q.object)
+    return found
+
+
+def summary_triples(store: GarmentStore) -> list[ox.Triple]:
+    """The summary of every garment of the store, and the garment count of every class."""
+    garments = {q.subject for q in store.store.quads_for_pattern(None, TYPE, g("Garment"), None)}
+    parts = defaultdict(set)
+    for q in store.store.quads_for_pattern(None, g("isPartOf"), None, None):
+        parts[q.object].add(q.subject)
+    lying, anchors = _objects(store, "isLyingOn"), _objects(store, "hasAnchor")
+    segments = _objects(store, "anchorSegment")
+    triples, counts = [], Counter()
+    for garment in garments:
+        patterns = parts.get(garment, set())
+        hulls = set().union(*(lying.get(p, ()) for p in patterns))
+        anchored = {s for p in patterns for a in anchors.get(p, ()) for s in segments.get(a, ())}
+        triples.append(ox.Triple(garment, g("patternCount"), ox.Literal(len(patterns))))
+        triples += [ox.Triple(garment, g("coversHull"), h) for h in hulls]
+        triples += [ox.Triple(garment, g("lacksAnchorOn"), h) for h in hulls - anchored]
+        profile = " ".join(sorted(h.value[len(GARMENT):] for h in hulls))
+        triples.append(ox.Triple(garment, g("hullProfile"), ox.Literal(profile)))
+        classes = {q.object for q in store.store.quads_for_pattern(garment, TYPE, None, None)}
+        counts.update(c for c in classes if c.value.startswith(GARMENT) and c != g("Garment"))
+    triples += [ox.Triple(c, g("garmentCount"), ox.Literal(n)) for c, n in counts.items()]
+    return triples
+
+
+def summarise(store: GarmentStore) -> int:
+    """Replace ``graph/summary`` with the summary triples; returns how many were written."""
+    triples = summary_triples(store)
+    raw = store.store
+    if raw.contains_named_graph(Graphs.SUMMARY):
+        raw.remove_graph(Graphs.SUMMARY)
+    raw.bulk_extend(ox.Quad(t.subject, t.predicate, t.object, Graphs.SUMMARY) for t in triples)
+    raw.add_graph(Graphs.SUMMARY)
+    return len(triples)
