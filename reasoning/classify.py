@@ -3,20 +3,31 @@
 A garment's classes follow from its closed module alone (see :mod:`reasoning.closure`), so garments
 with the same signature (asserted types + multiset of pattern hulls and types) get the same classes.
 The reasoner runs once per distinct signature: the representative modules are batched into a few
-reasoner runs, fanned out over an executor, and the results mapped back by pattern position.
+reasoner runs, fanned out over an executor, and the results mapped back by pattern key.
 ``isSewedWith`` is the transitive, symmetric closure of the seams within a garment: every ordered
-pair of patterns of one seam-connected component, ``x isSewedWith x`` included (as HermiT infers it).
+pair of patterns of one seam-connected group, ``x isSewedWith x`` included (as HermiT infers it).
+It is streamed as Turtle into ``graph/inferred`` on a writer thread while the reasoner runs.
 ``modules="whole"`` reasons over all modules in one run instead (the reference for the fast path).
 """
 
 from __future__ import annotations
 
+import gc
+import multiprocessing
 import os
+import queue
+import threading
 import time
 from collections import defaultdict
-from concurrent.futures import Executor, ProcessPoolExecutor
+from collections.abc import Iterable, Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from contextlib import contextmanager
+from itertools import chain
 
+import numpy as np
 import pyoxigraph as ox
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from kb.errors import InputError
 from kb.namespaces import GARMENT, OWL, RDF, Graphs
@@ -27,6 +38,9 @@ from reasoning.report import ClassificationReport, because, clash
 
 CHUNK = 150
 """Representative modules per reasoner run (HermiT time grows faster than linearly with size)."""
+BATCH = 32 << 20
+"""Bytes of Turtle per chunk handed to the writer thread (about 450k isSewedWith triples)."""
+_SEWED, _TYPE = f" <{GARMENT}isSewedWith> ", f" <{RDF}type> "
 
 
 class InconsistentError(Exception):
@@ -34,53 +48,159 @@ class InconsistentError(Exception):
 
 
 def classify(store: GarmentStore, reasoner: str = "hermit", executor: Executor | None = None,
-             modules: str = "signature") -> ClassificationReport:
+             modules: str = "signature", property_values: bool = True) -> ClassificationReport:
     """Classify every garment and pattern in ``store``; replace ``graph/inferred`` with the result.
 
-    ``reasoner``: "hermit" or "pellet". ``executor`` runs the reasoner chunks (default: in-process
+    ``reasoner``: "hermit" or "pellet". ``executor`` runs the reasoner chunks (default: a thread
     for one chunk, else a process pool). ``modules``: "signature" (one reasoning per distinct
-    signature) or "whole" (one monolithic run). Raises :class:`InconsistentError`.
+    signature) or "whole" (one monolithic run; with ``property_values`` it also infers isSewedWith,
+    else isSewedWith comes from the seams as in the fast path). Raises :class:`InconsistentError`
+    (``graph/inferred`` is then left empty) or :class:`reasoning.owl.ReasonerError`.
     """
     if reasoner not in owl.REASONERS:
         raise InputError(f"unknown reasoner '{reasoner}' (choose {' or '.join(owl.REASONERS)})")
-    start = time.perf_counter()
-    garments = read_garments(store)
-    tbox = owl.tbox_ntriples(store)
-    if modules == "whole":
-        types, sewed, depths = _reason_whole(tbox, reasoner, garments)
-    elif modules == "signature":
-        types, depths = _reason_signatures(tbox, reasoner, garments, executor)
-        sewed = sewed_pairs(garments)
-    else:
+    if modules not in ("signature", "whole"):
         raise InputError(f"unknown module strategy '{modules}' (choose signature or whole)")
-    report = _report(reasoner, garments, types, depths, owl.definitions(owl.tbox_world(tbox)))
-    _write(store, report, sewed)
+    start = time.perf_counter()
+    with _without_gc():
+        report = _classify(store, reasoner, executor, modules, property_values)
     report.seconds = time.perf_counter() - start
     return report
 
 
-def sewed_pairs(garments: list[GarmentFacts]) -> set[tuple[str, str]]:
-    """isSewedWith: all ordered pairs (self-pairs too) within each seam-connected set of patterns."""
-    pairs = set()
-    for garment in garments:
-        parent = list(range(len(garment.patterns)))
-
-        def root(i: int) -> int:
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
-        for a, b in garment.sewn:
-            parent[root(a)] = root(b)
-        components = defaultdict(list)
-        for i in {i for pair in garment.sewn for i in pair}:
-            components[root(i)].append(garment.patterns[i].iri)
-        pairs.update((x, y) for comp in components.values() for x in comp for y in comp)
-    return pairs
+@contextmanager
+def _without_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector: its passes over millions of new acyclic objects (facts,
+    report rows) cost more than the work itself at 100k garments."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
-def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts], executor: Executor | None):
+def _classify(store: GarmentStore, reasoner: str, executor: Executor | None, modules: str,
+              property_values: bool) -> ClassificationReport:
+    garments = read_garments(store)
+    tbox = owl.tbox_ntriples(store)
+    defs = owl.definitions(owl.tbox_world(tbox))
+    with InferredWriter(store) as writer:
+        if modules == "whole":
+            types, sewed, depths = _reason_whole(tbox, reasoner, garments, property_values)
+            writer.write(sewed_turtle(garments) if sewed is None else _pairs_turtle(sewed))
+        else:
+            types, depths = _reason_signatures(tbox, reasoner, garments, executor,
+                                               lambda: writer.write(sewed_turtle(garments)))
+        report = _report(reasoner, garments, types, depths, defs)
+        writer.write(_types_turtle(report))
+    return report
+
+
+class InferredWriter:
+    """Replaces ``graph/inferred`` by Turtle chunks loaded on a thread (pyoxigraph releases the GIL
+    while it loads, so the reasoner and Python work go on meanwhile). On an exception the graph is
+    removed, so no partial result stays."""
+
+    def __init__(self, store: GarmentStore) -> None:
+        self.store = store
+        self._chunks: queue.Queue = queue.Queue(maxsize=2)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._load, daemon=True)
+
+    def __enter__(self) -> InferredWriter:
+        if self.store.store.contains_named_graph(Graphs.INFERRED):
+            self.store.store.remove_graph(Graphs.INFERRED)
+        self._thread.start()
+        return self
+
+    def write(self, statements: Iterable[str]) -> None:
+        """Queue Turtle statements (each ending in a newline) in chunks of about ``BATCH`` bytes."""
+        parts, size = [], 0
+        for text in statements:
+            parts.append(text)
+            size += len(text)
+            if size >= BATCH:
+                self._put("".join(parts).encode())
+                parts, size = [], 0
+        if parts:
+            self._put("".join(parts).encode())
+
+    def _put(self, data: bytes | None) -> None:
+        if self._error is not None:
+            raise self._error
+        self._chunks.put(data)  # the thread consumes every chunk, so this never blocks for good
+
+    def _load(self) -> None:
+        while (data := self._chunks.get()) is not None:
+            if self._error is None:
+                try:
+                    self.store.store.load(data, format=ox.RdfFormat.TURTLE, to_graph=Graphs.INFERRED, lenient=True)
+                except Exception as exc:  # re-raised on the main thread
+                    self._error = exc
+
+    def __exit__(self, kind, exc, tb) -> None:
+        self._chunks.put(None)
+        self._thread.join()
+        if kind is None and self._error is None:
+            self.store.store.add_graph(Graphs.INFERRED)
+        else:
+            self.store.store.remove_graph(Graphs.INFERRED)
+        self.store.flush()
+        if kind is None and self._error is not None:
+            raise self._error
+
+
+def seam_groups(garments: list[GarmentFacts]) -> Iterator[list[str]]:
+    """The IRIs of each seam-connected group of patterns (within a garment); unsewn patterns are in none."""
+    if not garments:
+        return
+    sizes = [len(g.patterns) for g in garments]
+    sewn = [np.asarray(g.sewn, dtype=np.int64).reshape(-1, 2) for g in garments]
+    counts = [len(s) for s in sewn]
+    pairs = np.concatenate(sewn) + np.repeat(np.cumsum([0, *sizes[:-1]], dtype=np.int64), counts)[:, None]
+    n = sum(sizes)
+    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    on_seam = np.zeros(n, dtype=bool)
+    on_seam[pairs.ravel()] = True
+    nodes = np.flatnonzero(on_seam)
+    nodes = nodes[np.argsort(labels[nodes], kind="stable")]
+    iris = [p.iri for g in garments for p in g.patterns]
+    for group in np.split(nodes, np.flatnonzero(np.diff(labels[nodes])) + 1):
+        if len(group):
+            yield [iris[i] for i in group.tolist()]
+
+
+def sewed_turtle(garments: list[GarmentFacts]) -> Iterator[str]:
+    """isSewedWith as Turtle, one statement per pattern: ``<x> g:isSewedWith <y1>, <y2>, ... .``
+    with every member of its seam group as object (itself included)."""
+    for group in seam_groups(garments):
+        members = [f"<{iri}>" for iri in group]
+        objects = ", ".join(members) + " .\n"
+        yield from (m + _SEWED + objects for m in members)
+
+
+def _pairs_turtle(pairs: Iterable[tuple[str, str]]) -> Iterator[str]:
+    return (f"<{a}>{_SEWED}<{b}> .\n" for a, b in sorted(pairs))
+
+
+def _types_turtle(report: ClassificationReport) -> Iterator[str]:
+    """rdf:type of every garment and pattern; the object list is built once per distinct class list."""
+    objects: dict[int, str] = {}
+    for entry in chain(report.garments, report.patterns):
+        classes = entry["classes"]
+        if classes:
+            text = objects.get(id(classes))
+            if text is None:
+                text = objects[id(classes)] = ", ".join(f"<{GARMENT}{c}>" for c in classes) + " .\n"
+            yield f"<{entry['iri']}>{_TYPE}{text}"
+
+
+def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts], executor: Executor | None,
+                       meanwhile) -> tuple[dict, dict]:
+    """Garment / pattern IRI → classes, and class depths; ``meanwhile()`` runs while the reasoner does."""
     counting = can_count(tbox)
     groups: dict[tuple, list[GarmentFacts]] = defaultdict(list)
     for garment in garments:
@@ -88,24 +208,34 @@ def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts],
     reps = [members[0] if counting else members[0].reduced() for members in groups.values()]
     chunks = [reps[i:i + CHUNK] for i in range(0, len(reps), CHUNK)]
     jobs = [(tbox, reasoner, c) for c in chunks]
-    if executor is None and len(chunks) > 1:
-        with ProcessPoolExecutor(max_workers=min(len(chunks), os.cpu_count() or 1)) as pool:
-            results = list(pool.map(_reason_chunk, jobs))
-    else:
-        results = list((executor.map if executor else map)(_reason_chunk, jobs))
+    if executor is not None:
+        results = _gather(executor, jobs, meanwhile)
+    elif len(chunks) > 1:  # fresh interpreters: a forked child would count the parent's pages as its own
+        workers = min(len(chunks), os.cpu_count() or 1)
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            results = _gather(pool, jobs, meanwhile)
+    else:  # one chunk: the reasoner's JVM runs while this thread writes
+        with ThreadPoolExecutor(1) as pool:
+            results = _gather(pool, jobs, meanwhile)
     failed = [c for c, r in zip(chunks, results) if r is None]
     if failed:
         bad = [g for c in failed for g in _locate(tbox, reasoner, c)]
         raise InconsistentError(_clash_message([m for g in bad for m in groups[g.signature(counting)]], tbox))
     types: dict[str, set] = {}
-    for rep_types, _ in results:
-        types.update(rep_types)
+    for found, _ in results:
+        types.update(found)
     for rep, members in zip(reps, groups.values()):
         by_key = {p.key: types[p.iri] for p in rep.patterns}  # equal keys, equal classes
         for garment in members:
             types[garment.iri] = types[rep.iri]
             types.update((p.iri, by_key[p.key]) for p in garment.patterns)
     return types, results[0][1] if results else {}
+
+
+def _gather(executor: Executor, jobs: list, meanwhile) -> list:
+    futures = [executor.submit(_reason_chunk, job) for job in jobs]
+    meanwhile()
+    return [f.result() for f in futures]
 
 
 def can_count(tbox: bytes) -> bool:
@@ -130,18 +260,22 @@ def _reason_chunk(job) -> tuple[dict, dict] | None:
     return owl.types_of(world, iris), _depths(world)
 
 
-def _reason_whole(tbox: bytes, reasoner: str, garments: list[GarmentFacts]):
+def _reason_whole(tbox: bytes, reasoner: str, garments: list[GarmentFacts], property_values: bool):
+    """One run over all modules: garment / pattern IRI → classes, isSewedWith pairs (``None``
+    without ``property_values``) and class depths."""
     world = owl.tbox_world(tbox)
-    owl.add_abox(world, module_ntriples(garments, sewing=True))
+    owl.add_abox(world, module_ntriples(garments, sewing=property_values))
     try:
-        owl.reason(world, reasoner, property_values=True)
+        owl.reason(world, reasoner, property_values=property_values)
     except owl.ReasonerInconsistency:
         bad = _locate(tbox, reasoner, garments)
         raise InconsistentError(_clash_message(bad, tbox)) from None
     patterns = {p.iri for g in garments for p in g.patterns}
-    iris = [g.iri for g in garments] + sorted(patterns)
-    sewed = {(a, b) for a, b in owl.property_pairs(world, "isSewedWith") if a in patterns}
-    return owl.types_of(world, iris), sewed, _depths(world)
+    types = owl.types_of(world, [g.iri for g in garments] + sorted(patterns))
+    sewed = None
+    if property_values:
+        sewed = {(a, b) for a, b in owl.property_pairs(world, "isSewedWith") if a in patterns}
+    return types, sewed, _depths(world)
 
 
 def _locate(tbox: bytes, reasoner: str, garments: list[GarmentFacts]) -> list[GarmentFacts]:
@@ -169,27 +303,19 @@ def _depths(world) -> dict[str, int]:
 
 
 def _report(reasoner, garments, types, depth, defs) -> ClassificationReport:
+    """The report; equal class sets share one ordered list (1M patterns at 100k garments)."""
     report = ClassificationReport(reasoner, 0.0)
-    order = lambda names: sorted(names, key=lambda n: (-depth.get(n, 0), n))  # noqa: E731
+    ordered: dict[int, tuple[set, list[str]]] = {}  # id of a class set → (the set, kept alive; its order)
+
+    def order(names: set) -> list[str]:
+        if id(names) not in ordered:
+            ordered[id(names)] = names, sorted(names, key=lambda n: (-depth.get(n, 0), n))
+        return ordered[id(names)][1]
+
     for garment in garments:
         classes = order(types.get(garment.iri, set()))
         report.garments.append({"iri": garment.iri, "name": garment.name, "classes": classes,
                                 "because": because(garment, classes[0] if classes else "Garment", defs, types)})
-        for p in garment.patterns:
-            report.patterns.append({"iri": p.iri, "name": p.name, "garment": garment.iri,
-                                    "classes": order(types.get(p.iri, set()))})
+        report.patterns.extend({"iri": p.iri, "name": p.name, "garment": garment.iri,
+                                "classes": order(types.get(p.iri, set()))} for p in garment.patterns)
     return report
-
-
-def _write(store: GarmentStore, report: ClassificationReport, sewed: set[tuple[str, str]]) -> None:
-    """Replace ``graph/inferred``: rdf:type of garments and patterns, isSewedWith; one bulk load."""
-    lines = [f"<{e['iri']}> <{RDF}type> <{GARMENT}{c}> ." for e in report.garments + report.patterns
-             for c in e["classes"]]
-    lines += [f"<{a}> <{GARMENT}isSewedWith> <{b}> ." for a, b in sewed]
-    raw = store.store
-    if raw.contains_named_graph(Graphs.INFERRED):
-        raw.remove_graph(Graphs.INFERRED)
-    raw.load(("\n".join(lines) + "\n").encode(), format=ox.RdfFormat.N_TRIPLES, to_graph=Graphs.INFERRED)
-    raw.add_graph(Graphs.INFERRED)
-    store.flush()
-

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from itertools import repeat
+
+import numpy as np
 
 import pyoxigraph as ox
 
@@ -23,21 +26,20 @@ _GEOMETRY = f"<{Graphs.GEOMETRY.value}>"
 
 @dataclass(slots=True)
 class PatternFacts:
-    """A cloth pattern: IRI, name (its label), hulls it lies on and asserted classes (full IRIs)."""
+    """A cloth pattern: IRI, name (its label), hulls it lies on and asserted classes (full IRIs);
+    ``key`` (sorted hulls, sorted classes) is what its classes depend on."""
 
     iri: str
     name: str
     hulls: frozenset = frozenset()
     types: frozenset = frozenset()
-
-    @property
-    def key(self) -> tuple:
-        return tuple(sorted(self.hulls)), tuple(sorted(self.types))
+    key: tuple = ((), ())
 
 
 @dataclass(slots=True)
 class GarmentFacts:
-    """A garment: IRI, name, asserted classes, patterns and seams (pairs of pattern positions)."""
+    """A garment: IRI, name, asserted classes, patterns (sorted by IRI) and seams (pattern
+    positions, both directions as asserted: a sequence of pairs, from the store an (n, 2) array)."""
 
     iri: str
     name: str
@@ -59,46 +61,75 @@ class GarmentFacts:
         return GarmentFacts(self.iri, self.name, self.types, list(first.values()))
 
 
+_NOT_CLASSES = ", ".join([*(f"<{GARMENT}{c}>" for c in ("ClothPattern", "Edge", "Seam", "Anchor")), f"<{OWL}NamedIndividual>"])
+
+
 def read_garments(store: GarmentStore) -> list[GarmentFacts]:
     """All garments of the store with their patterns, hulls (asserted or geometry), types and seams.
 
-    Asserted facts come from ``graph/asserted`` only, so earlier inferences never feed back.
+    Asserted facts come from ``graph/asserted`` only, so earlier inferences never feed back. Flat
+    SELECTs, one per predicate, parsed from TSV in bulk (no per-row RDF term objects); seams are
+    mapped to pattern positions with numpy. Sorted by garment IRI, patterns by IRI.
     """
-    garments: dict[str, GarmentFacts] = {}
-    for gar, in _rows(store, f"SELECT ?g WHERE {{ GRAPH {_ASSERTED} {{ ?g a <{GARMENT}Garment> }} }}"):
-        garments[gar] = GarmentFacts(gar, _tail(gar))
-    patterns: dict[str, PatternFacts] = {}
-    owner: dict[str, GarmentFacts] = {}
-    for gar, pat in _rows(store, f"""SELECT DISTINCT ?g ?p WHERE {{ GRAPH {_ASSERTED} {{
-            {{ ?g <{GARMENT}hasPart> ?p }} UNION {{ ?p <{GARMENT}isPartOf> ?g }} }} }}"""):
-        garment = garments.setdefault(gar, GarmentFacts(gar, _tail(gar)))
-        if pat not in patterns:
-            patterns[pat] = PatternFacts(pat, _tail(pat))
-            owner[pat] = garment
-            garment.patterns.append(patterns[pat])
-    for s, label in _rows(store, f"SELECT ?s ?l WHERE {{ GRAPH {_ASSERTED} {{ ?s <{RDFS}label> ?l }} }}"):
-        if s in garments:
-            garments[s].name = label
-        elif s in patterns:
-            patterns[s].name = label
-    hulls: dict[str, set] = {}
-    for pat, hull in _rows(store, f"""SELECT DISTINCT ?p ?h WHERE {{ VALUES ?gr {{ {_ASSERTED} {_GEOMETRY} }}
-            GRAPH ?gr {{ ?p <{GARMENT}isLyingOn> ?h }} }}"""):
-        hulls.setdefault(pat, set()).add(hull)
+    names = dict(_pairs(store, f"SELECT ?s ?l WHERE {{ GRAPH {_ASSERTED} {{ ?s <{RDFS}label> ?l }} }}", True))
+    parts: dict[str, set] = {gar: set() for gar in _column(
+        store, f"SELECT ?g WHERE {{ GRAPH {_ASSERTED} {{ ?g a <{GARMENT}Garment> }} }}")}
+    for prop, swap in (("hasPart", False), ("isPartOf", True)):
+        for a, b in _pairs(store, f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a <{GARMENT}{prop}> ?b }} }}"):
+            gar, pat = (b, a) if swap else (a, b)
+            parts.setdefault(gar, set()).add(pat)
+    single: dict[str, str] = {}  # pattern → its hull; patterns on several hulls also in ``several``
+    several: dict[str, set] = {}
+    for graph in (_ASSERTED, _GEOMETRY):
+        for pat, hull in _pairs(store, f"SELECT ?p ?h WHERE {{ GRAPH {graph} {{ ?p <{GARMENT}isLyingOn> ?h }} }}"):
+            if single.setdefault(pat, hull) != hull:
+                several.setdefault(pat, {single[pat]}).add(hull)
     types: dict[str, set] = {}
-    for s, t in _rows(store, f"SELECT ?s ?t WHERE {{ GRAPH {_ASSERTED} {{ ?s a ?t }} }}"):
-        if t.startswith(GARMENT) and (s in garments or s in patterns):
+    for s, t in _pairs(store, f"""SELECT ?s ?t WHERE {{ GRAPH {_ASSERTED} {{ ?s a ?t
+            FILTER(?t NOT IN ({_NOT_CLASSES})) }} }}"""):
+        if t.startswith(GARMENT):
             types.setdefault(s, set()).add(t)
-    for pat, facts in patterns.items():
-        facts.hulls = frozenset(hulls.get(pat, ()))
-        facts.types = frozenset(types.get(pat, ()))
-    for gar, facts in garments.items():
-        facts.types = frozenset(types.get(gar, ()) | {GARMENT + "Garment"})
-    position = {p.iri: i for g in garments.values() for i, p in enumerate(g.patterns)}
-    for a, b in _rows(store, f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a <{GARMENT}isDirectlySewedWith> ?b }} }}"):
-        if a in owner and owner.get(b) is owner[a]:
-            owner[a].sewn.append((position[a], position[b]))
-    return sorted(garments.values(), key=lambda g: g.iri)
+    keys: dict[tuple, tuple] = {}  # key → (key, hulls, types), one object per distinct key
+
+    def facts_key(hulls: set | frozenset, kinds: set | frozenset) -> tuple:
+        key = (tuple(sorted(hulls)), tuple(sorted(kinds)))
+        return keys.setdefault(key, (key, frozenset(hulls), frozenset(kinds)))
+
+    by_hull: dict[str | None, tuple] = {}  # the usual pattern: one hull (or none), no asserted class
+    garments, iris = [], []
+    for gar in sorted(parts):
+        facts = GarmentFacts(gar, names.get(gar) or _tail(gar), frozenset(types.get(gar, ()) | {_GARMENT}))
+        for pat in sorted(parts[gar]):
+            if pat in types or pat in several:
+                key = facts_key(several.get(pat) or {single[pat]} if pat in single else (), types.get(pat, ()))
+            else:
+                hull = single.get(pat)
+                key = by_hull.get(hull) or by_hull.setdefault(hull, facts_key(() if hull is None else (hull,), ()))
+            facts.patterns.append(PatternFacts(pat, names.get(pat) or _tail(pat), key[1], key[2], key[0]))
+            iris.append(pat)
+        garments.append(facts)
+    _add_seams(store, garments, iris)
+    return garments
+
+
+_GARMENT = GARMENT + "Garment"
+
+
+def _add_seams(store: GarmentStore, garments: list[GarmentFacts], iris: list[str]) -> None:
+    """Each garment's ``sewn``: its asserted isDirectlySewedWith pairs as pattern positions."""
+    index = dict(zip(iris, range(len(iris))))
+    text = _tsv(store, f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a <{GARMENT}isDirectlySewedWith> ?b }} }}")
+    flat = text.replace("<", "").replace(">", "").split()
+    ends = np.fromiter(map(index.get, flat, repeat(-1)), dtype=np.int64, count=len(flat)).reshape(-1, 2)
+    sizes = np.array([len(g.patterns) for g in garments], dtype=np.int64)
+    owner = np.repeat(np.arange(len(garments)), sizes)
+    ends = ends[(ends >= 0).all(axis=1)]
+    ends = ends[owner[ends[:, 0]] == owner[ends[:, 1]]]  # seams within one garment
+    ends = ends[np.argsort(owner[ends[:, 0]], kind="stable")]
+    positions = ends - (np.cumsum(sizes) - sizes)[owner[ends[:, 0]]][:, None]
+    counts = np.bincount(owner[ends[:, 0]], minlength=len(garments))
+    for garment, sewn in zip(garments, np.split(positions, np.cumsum(counts)[:-1])):
+        garment.sewn = sewn
 
 
 def module_ntriples(garments: list[GarmentFacts], sewing: bool = False) -> str:
@@ -153,19 +184,33 @@ def _list(items: list[str], b: str, lines: list[str]) -> str:
     return f"_:{b}0"
 
 
-def _rows(store: GarmentStore, sparql: str) -> list[tuple[str, ...]]:
-    """A SELECT's rows as tuples of IRIs / literal values, parsed from TSV (fast for 100k rows)."""
+def _tsv(store: GarmentStore, sparql: str) -> str:
+    """A SELECT's results as TSV text without its header line."""
     data = store.store.query(sparql).serialize(format=ox.QueryResultsFormat.TSV).decode()
-    return [tuple(_term(t) for t in line.split("\t")) for line in data.splitlines()[1:] if line]
+    return data[data.find("\n") + 1:]
 
 
-def _term(text: str) -> str:
-    if text.startswith("<"):
+def _column(store: GarmentStore, sparql: str) -> list[str]:
+    """The IRIs of a one-column SELECT of IRIs (IRIs hold no '<', '>' or whitespace)."""
+    return _tsv(store, sparql).replace("<", "").replace(">", "").split()
+
+
+def _pairs(store: GarmentStore, sparql: str, literal: bool = False) -> zip:
+    """The (IRI, IRI) rows of a two-column SELECT, or (IRI, literal value) rows if ``literal``."""
+    text = _tsv(store, sparql)
+    if not literal:
+        flat = text.replace("<", "").replace(">", "").split()
+        return zip(flat[0::2], flat[1::2])
+    flat = text.replace("\n", "\t").split("\t")  # TSV escapes tabs and newlines inside literals
+    return zip([s[1:-1] for s in flat[0:-1:2]], map(_literal, flat[1::2]))
+
+
+def _literal(text: str) -> str:
+    """The lexical value of a literal in TSV (N-Triples) syntax."""
+    if text.endswith('"') and "\\" not in text:
         return text[1:-1]
-    if text.startswith('"'):
-        end = text.rindex('"')
-        return json.loads(text[:end + 1]) if "\\" in text else text[1:end]
-    return text
+    end = text.rindex('"')
+    return json.loads(text[:end + 1]) if "\\" in text else text[1:end]
 
 
 def _tail(iri: str) -> str:

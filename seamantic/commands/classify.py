@@ -8,6 +8,7 @@ import sys
 
 from kb.store import DEFAULT_STORE, GarmentStore
 from reasoning.classify import InconsistentError
+from reasoning.owl import ReasonerError
 from reasoning.report import render
 from seamantic.pipeline import infer
 
@@ -30,6 +31,11 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps({"reasoner": args.reasoner, "inconsistent": str(exc)}))
         print(f"seamantic: inconsistent: {exc}", file=sys.stderr)
+        return 1
+    except ReasonerError as exc:  # Java failed: not bad input, no answer
+        if args.debug:
+            raise
+        print(f"seamantic: reasoner failed: {exc}", file=sys.stderr)
         return 1
     print(render(report, "json" if args.json else args.format))
     return 0
