@@ -264,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
         for row in rows:
             if row[0] == size:
                 row += [_ms(others[e][1][row[1]]) if e in others else "-" for e in ("rdflib", "owlready2")]
-        del store, keep
+        store = keep = None  # free the collection before the next size
     print("\noxigraph: the runner (params as a VALUES block first in the WHERE group; median, p95); "
           "substitutions: the same params through pyoxigraph's substitutions (median); rdflib, owlready2: "
           "VALUES block (median of 3); pages of 100 rows")

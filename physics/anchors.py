@@ -13,9 +13,10 @@ from __future__ import annotations
 import numpy as np
 from shapely.geometry import Point, Polygon
 
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT
 from kb.pattern import Anchor, GarmentFile, euler_xyz
 from physics.body import Body
-from physics.hull import FEATURE_POINTS_ON_SEGMENT, SegmentHull
+from physics.hull import SegmentHull
 
 FACING = 0.5
 """Least cosine between a panel's outer normal and a feature point's direction from the hull axis."""

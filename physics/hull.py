@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from kb.anatomy import FEATURE_POINTS_ON_SEGMENT, HULLS
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT
 from physics.body import Body
 
 

@@ -10,7 +10,6 @@ and HAVING and outside every FILTER (SPARQL 1.1, 18.2.4.3), so it could not bind
 
 from __future__ import annotations
 
-import re
 import urllib.error
 import urllib.parse
 import urllib.request

@@ -7,9 +7,10 @@ import pytest
 import trimesh
 import yaml
 
+from kb.anatomy import FEATURE_POINTS
 from kb.errors import InputError
 from physics.body import body_from_spec, load_body
-from physics.feature_points import FEATURE_POINTS, girth, landmark_heights, trunk_vertices
+from physics.feature_points import girth, landmark_heights, trunk_vertices
 from physics.mannequin import PRESETS, mannequin
 
 

@@ -3,9 +3,14 @@
 import numpy as np
 import pytest
 
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT, HULLS
 from physics.body import body_from_spec, load_body
-from physics.hull import (FEATURE_POINTS_ON_SEGMENT, HULLS, hull_of, projected_feature_points,
-                          segment_hulls, segment_points)
+from physics.hull import (
+    hull_of,
+    projected_feature_points,
+    segment_hulls,
+    segment_points,
+)
 
 TOL = 1e-9
 

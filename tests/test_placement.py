@@ -8,13 +8,14 @@ import pytest
 from scipy.spatial import cKDTree
 from shapely.geometry import Point, Polygon
 
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT
 from kb.errors import InputError
 from kb.garmentcode import load_garment_file
 from kb.library import library_garments, library_outfits
 from kb.outfit import load_outfit_file
 from physics.anchors import derive_anchors
 from physics.body import load_body
-from physics.hull import FEATURE_POINTS_ON_SEGMENT, segment_hulls
+from physics.hull import segment_hulls
 from physics.lying_on import garmentcode_lying_on
 from physics.mannequin import mannequin
 from physics.placement import place_garment, place_outfit

@@ -26,7 +26,7 @@ def init(arch: str = "cpu") -> None:
         raise InputError(f"Taichi is already initialised for {_arch!r}, cannot switch to {arch!r}")
 
 
-from physics.cloth.materials import MATERIALS, Material, material  # noqa: E402
+from physics.materials import MATERIALS, Material, material  # noqa: E402
 from physics.cloth.model import ClothModel  # noqa: E402
 from physics.cloth.solver import ClothSolver, DrapeResult  # noqa: E402
 from physics.cloth.state import ClothState  # noqa: E402

@@ -12,7 +12,7 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth import init
-from physics.cloth.materials import Material, material as preset
+from physics.materials import Material, material as preset
 
 
 def _ndarray(values: np.ndarray, dtype, vec: int = 0) -> ti.Ndarray:

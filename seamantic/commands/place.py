@@ -3,29 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
-from kb.errors import InputError
-from kb.garmentcode import parse_garment, read_json
-from kb.library import library_garments, library_outfits
-from kb.outfit import parse_outfit
-from kb.pattern import GarmentFile
-from physics.anchors import derive_anchors
 from physics.body import body_from_spec
 from physics.hull import segment_hulls
-from physics.lying_on import garmentcode_lying_on
-from physics.mannequin import mannequin
 from physics.placement import PlacedGarment, place_outfit
 from physics.render import BODY_COLOUR, HULL_COLOURS, render_views
+from seamantic.pipeline import DRESS_BODY, load_outfit, outfit_layers, with_anchors
 
 HELP = "pre-position an outfit's garments on a body; write OBJ/GLB meshes and a picture"
 
-DEFAULT_BODY = "mannequin:M"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -53,16 +44,14 @@ def run(args: argparse.Namespace) -> int:
 
 def place(source: str, out: str | Path, body: str | None = None,
           layers: dict[tuple[str, str], int] | None = None) -> dict:
-    """Pre-position ``source`` (see ``load_garments``) on ``body`` and write ``out/<garment>.obj``,
-    ``.glb`` and ``out/placement.png``. ``layers`` ((garment, panel) -> layer) default to the
-    garment order (``garment_layers``). Returns the report that ``--json`` prints."""
-    garments, dressed_after, outfit_body = load_garments(source)
-    spec = body or outfit_body or DEFAULT_BODY
+    """Pre-position ``source`` (see ``seamantic.pipeline.load_outfit``) on ``body`` and write
+    ``out/<garment>.obj``, ``.glb`` and ``out/placement.png``. ``layers`` ((garment, panel) -> layer)
+    default to the reasoner's pattern layers. Returns the report that ``--json`` prints."""
+    outfit = load_outfit(source)
+    spec = body or outfit.body or DRESS_BODY
     person = body_from_spec(spec)
-    garments = {name: with_anchors(gf) for name, gf in garments.items()}
-    if layers is None:
-        order = garment_layers(list(garments), dressed_after)
-        layers = {(name, p): order[name] for name, gf in garments.items() for p in gf.panels}
+    garments = {name: with_anchors(gf) for name, gf in outfit.garments.items()}
+    layers = outfit_layers(outfit) if layers is None else layers
     placed = place_outfit(garments, person, segment_hulls(person), layers)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -81,49 +70,6 @@ def place(source: str, out: str | Path, body: str | None = None,
     picture += [(pg.positions, pg.mesh.faces, _colours(pg)) for pg in placed.values()]
     files.append(str(render_views(picture, out / "placement.png", title=f"{source} on {spec}")))
     return {"body": spec, "garments": report, "files": files}
-
-
-def load_garments(source: str) -> tuple[dict[str, GarmentFile], list[tuple[str, str]], str | None]:
-    """Garment files by name, the garment order (A dressed after B) and the outfit's body, from a
-    library outfit or garment name, or an outfit or garment file."""
-    path = library_outfits().get(source) or library_garments().get(source) or Path(source)
-    if not path.is_file():
-        raise InputError(f"{source}: no such outfit or garment file, library outfit "
-                         f"({', '.join(library_outfits())}) or library garment ({', '.join(library_garments())})")
-    data = read_json(path)
-    if "outfit" in (data.get("seamantic") or {}):
-        outfit = parse_outfit(data, path)
-        return outfit.garments, outfit.dressed_after, outfit.body
-    gf = parse_garment(data, path)
-    return {gf.source: gf}, [], None
-
-
-def with_anchors(gf: GarmentFile) -> GarmentFile:
-    """``gf`` itself if any pattern has an anchor, else a copy with anchors derived from its
-    GarmentCode placement around the GarmentCode mean body (``mannequin:mean``)."""
-    if any(p.anchor is not None for p in gf.panels.values()):
-        return gf
-    mean = mannequin("mean")
-    anchors = derive_anchors(gf, mean, segment_hulls(mean), garmentcode_lying_on(gf, mean))
-    panels = {n: dataclasses.replace(p, anchor=anchors.get(n)) for n, p in gf.panels.items()}
-    return dataclasses.replace(gf, panels=panels)
-
-
-def garment_layers(garments: list[str], dressed_after: list[tuple[str, str]]) -> dict[str, int]:
-    """Layer per garment: the longest path below it over ``dressed_after`` (A dressed after B)."""
-    below = {g: [b for a, b in dressed_after if a == g] for g in garments}
-    layer: dict[str, int] = {}
-
-    def depth(g: str, path: tuple[str, ...]) -> int:
-        if g in path:
-            raise InputError(f"the garment order has a cycle through {g!r}")
-        if g not in layer:
-            layer[g] = max((depth(b, path + (g,)) + 1 for b in below[g]), default=0)
-        return layer[g]
-
-    for g in garments:
-        depth(g, ())
-    return layer
 
 
 def _colours(pg: PlacedGarment) -> np.ndarray:

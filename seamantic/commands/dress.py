@@ -1,0 +1,48 @@
+"""``seamantic dress OUTFIT``: pre-position an outfit with the reasoner's layers, drape it, write
+meshes, metrics and a picture."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from physics.materials import MATERIALS
+
+HELP = "dress a body with an outfit: pre-position, simulate, write meshes, metrics.json and drape.png"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("outfit", metavar="OUTFIT",
+                        help="library outfit or garment name (fig4, shirt, ...), or an outfit or garment file")
+    parser.add_argument("--body", metavar="NAME|FILE", help="mannequin:S|M|XL|mean|mean_apart or an .obj "
+                                                            "file (default: the outfit's body, else mannequin:M)")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="output folder (default: ./seamantic-out/dress-OUTFIT)")
+    parser.add_argument("--json", action="store_true", help="print the final metrics as JSON")
+    parser.add_argument("--material", default="cotton", help=f"fabric preset: {', '.join(MATERIALS)} (default: %(default)s)")
+    parser.add_argument("--edge-length", type=float, default=0.01, metavar="M",
+                        help="triangle side of the cloth meshes, metres (default: %(default)s)")
+    parser.add_argument("--max-steps", type=int, default=400, metavar="N",
+                        help="step limit, 1/60 s each (default: %(default)s)")
+    parser.add_argument("--no-semantic", dest="semantic", action="store_false",
+                        help="drape without the semantic layering pass")
+    parser.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend (default: cpu)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from seamantic.dress import dress  # Taichi prints a banner on import: only when dressing
+
+    out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
+    result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
+                   max_steps=args.max_steps, semantic=args.semantic, arch=args.arch)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"{result.outfit} on {result.body}: {result.steps} steps ({result.stopped_by}), "
+          f"{result.seconds:.2f} s simulated in {result.wall_s:.1f} s")
+    for key in ("penetrating_vertices_pct", "seam_gap_p95_mm", "nan", "edges_through_body", *result.extra):
+        value = summary[key]
+        print(f"  {key:<26} {value:.3f}" if isinstance(value, float) else f"  {key:<26} {value}")
+    print(f"wrote {len(result.files)} files to {out}")
+    return 0

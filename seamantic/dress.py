@@ -1,0 +1,257 @@
+"""Dressing (the paper's end positioning): pre-position an outfit with the reasoner's layers, drape
+it with the cloth solver, and write meshes, metrics and a picture.
+
+The layers come from ``reasoning`` (the dressing-order rules over an in-memory store holding the
+outfit), the geometry from ``physics``. One cloth model holds every garment: a vertex carries its
+garment id and its pattern's layer, its rest shape is the flat 2D pattern. Lengths are in metres.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+import taichi as ti
+
+from kb.errors import InputError
+from physics.body import Body, body_from_spec
+from physics.cloth import ClothModel, ClothSolver, ClothState, init
+from physics.cloth import material as cloth_material
+from physics.export import PALETTE, export_garments
+from physics.hull import SegmentHull, segment_hulls
+from physics.intersections import cloth_intersections, layer_violation_pct
+from physics.layering import SemanticLayering
+from physics.metrics import edges_through_body, has_nan, kinetic_energy, penetration_percent, seam_gap_p95
+from physics.placement import PlacedGarment, place_outfit
+from physics.render import BODY_COLOUR, render_views
+from physics.sdf import SDF
+from seamantic.pipeline import DRESS_BODY, Layers, load_outfit, outfit_layers, with_anchors
+
+GRAVITY = (0.0, -9.81, 0.0)
+"""m/s², switched on once the seams are sewn."""
+SDF_SPACING = 0.01
+"""Grid spacing of the body's signed distance field, metres."""
+
+LIMB_RADIUS = 0.03
+"""The smallest body radius that a coarse cloth mesh must wrap without cutting into it, metres."""
+
+Metric = Callable[[ClothModel, np.ndarray], dict[str, float]]
+"""A drape metric: named values of the model at positions (n, 3, metres)."""
+
+
+
+@dataclass
+class DressResult:
+    """A drape: how the run ended (``steps``, ``stopped_by``, simulated ``seconds``, ``wall_s``),
+    the final quality (penetrating vertices %, seam gap p95 in mm, NaN, cloth edges through the
+    body, and the values of the extra metrics in ``extra``), the ``frames`` (one dict per recorded
+    step), the final ``positions`` (n, 3, metres) and ``layers`` per garment, and the files written."""
+
+    outfit: str
+    body: str
+    steps: int
+    stopped_by: str
+    seconds: float
+    wall_s: float
+    penetrating_vertices_pct: float
+    seam_gap_p95_mm: float
+    nan: bool
+    edges_through_body: int
+    extra: dict[str, float]
+    frames: list[dict]
+    positions: dict[str, np.ndarray]
+    layers: dict[str, np.ndarray]
+    files: list[Path] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        """The final numbers, as ``seamantic dress --json`` prints them."""
+        keys = ("outfit", "body", "steps", "stopped_by", "seconds", "wall_s", "penetrating_vertices_pct",
+                "seam_gap_p95_mm", "nan", "edges_through_body")
+        return {**{k: getattr(self, k) for k in keys}, **self.extra,
+                "files": [str(p) for p in self.files]}
+
+
+def layering_metrics(model: ClothModel, positions: np.ndarray) -> dict[str, float]:
+    """Wrongly layered vertices (%, ``physics.intersections.layer_violation_pct`` within the
+    layering pass's radius) and intersecting triangle pairs between garments."""
+    radius = 2.5 * model.thickness
+    return {"layer_violation_pct": layer_violation_pct(positions, model.triangles, model.layers(), model.sdf,
+                                                       radius, model.thickness),
+            "cloth_intersections": cloth_intersections(positions, model.triangles, model.garment_id)}
+
+
+def thickness(edge_length: float) -> float:
+    """Cloth thickness (m) kept from the body and between layers: 3 mm, or more on coarse meshes,
+    so that an edge of ``edge_length`` m round a limb of radius ``LIMB_RADIUS`` keeps out of it:
+    1.5 times the edge's sagitta ``edge_length² / (8 r)``."""
+    return max(0.003, 1.5 * edge_length**2 / (8 * LIMB_RADIUS))
+
+
+@lru_cache(maxsize=4)
+def body_scene(spec: str) -> tuple[Body, dict[str, SegmentHull], SDF]:
+    """A body (``mannequin:<preset>`` or an .obj file), its segment hulls and its SDF (1 cm)."""
+    body = body_from_spec(spec)
+    return body, segment_hulls(body), SDF.from_mesh(body.mesh, SDF_SPACING)
+
+
+@dataclass
+class _Cloth:
+    """All placed garments as one cloth: ``vertices`` (n, 3), ``rest`` (n, 2, the flat patterns),
+    ``triangles``, ``seam_pairs``, ``garment_id`` per vertex (index into ``names``), and the
+    (garment, panel) of each vertex."""
+
+    names: list[str]
+    vertices: np.ndarray
+    rest: np.ndarray
+    triangles: np.ndarray
+    seam_pairs: np.ndarray
+    garment_id: np.ndarray
+    patterns: list[tuple[str, str]]
+
+    @classmethod
+    def of(cls, placed: dict[str, PlacedGarment]) -> "_Cloth":
+        parts, start = [], 0
+        for gid, (name, pg) in enumerate(placed.items()):
+            m = pg.mesh
+            parts.append((pg.positions, m.vertices2d, m.faces + start, m.seam_pairs + start,
+                          np.full(len(m.vertices2d), gid), [(name, p) for p in m.panel_of_vertex]))
+            start += len(m.vertices2d)
+        x, rest, tri, seams, gid, patterns = zip(*parts)
+        return cls(list(placed), np.concatenate(x), np.concatenate(rest), np.concatenate(tri),
+                   np.concatenate(seams), np.concatenate(gid), [p for ps in patterns for p in ps])
+
+    def layer(self, layers: Layers) -> np.ndarray:
+        """Per-vertex layer numbers from pattern layers."""
+        return np.array([layers.get(p, 0) for p in self.patterns], dtype=np.int32)
+
+
+def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
+          edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
+          semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
+          substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = 4,
+          metrics: Sequence[Metric] = (layering_metrics,),
+          metrics_every: int = 1) -> DressResult:
+    """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
+
+    The body is ``body`` (``mannequin:S|M|XL|mean|mean_apart`` or an .obj file), else the outfit's,
+    else ``mannequin:M``. Garments are meshed at ``edge_length`` metres, pre-positioned with the
+    reasoner's pattern layers and simulated with ``substeps`` × ``iterations`` per step of 1/60 s;
+    ``semantic`` adds the semantic layering pass. An outfit's ``switch`` recomputes the layers for
+    its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
+    recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
+    ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments
+    (``<garment>.obj|.ply|.glb``), ``metrics.json`` and ``drape.png`` are written there at the end,
+    all at once (an existing folder is replaced).
+    """
+    if not edge_length > 0:
+        raise InputError(f"edge length must be positive, got {edge_length} m")
+    if max_steps < 1:
+        raise InputError(f"the step limit must be at least 1, got {max_steps}")
+    fabric = cloth_material(material)
+    outfit = load_outfit(outfit_or_garment)
+    spec = body or outfit.body or DRESS_BODY
+    init(arch)
+    person, hulls, sdf = body_scene(spec)
+    garments = {name: with_anchors(gf) for name, gf in outfit.garments.items()}
+    layers = outfit_layers(outfit)
+    placed = place_outfit(garments, person, hulls, layers, edge_length=edge_length, sdf=sdf)
+    cloth = _Cloth.of(placed)
+    model = ClothModel(cloth.vertices, cloth.triangles, cloth.seam_pairs, cloth.garment_id,
+                       cloth.layer(layers), sdf, material=fabric, rest=cloth.rest,
+                       thickness=thickness(edge_length), name=outfit.path)
+    layered = semantic and len(np.unique(model.layers())) > 1  # one layer: nothing to order
+    passes = [SemanticLayering(model, every=layering_every)] if layered else []
+    solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
+                         self_collision=self_collision, post_collision_passes=passes)
+    state = ClothState(model)
+    frames: list[dict] = []
+
+    def record(_: int, state: ClothState) -> None:
+        step = solver.steps
+        if step % metrics_every == 0:
+            frames.append(_frame(model, state, step, metrics))
+            if progress is not None:
+                progress(step, frames[-1])
+
+    # sew without gravity until the seams are closed, then drape; the switch changes the layers
+    events = [(math.ceil(solver.seam_ramp / solver.dt), lambda: setattr(solver, "gravity", ti.math.vec3(*GRAVITY)))]
+    if outfit.switch is not None:
+        switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
+        after = cloth.layer(outfit_layers(switched))  # checked before the run
+        events.append((outfit.switch.at_step, lambda: model.set_layer(after)))
+    wall = 0.0
+    for at, event in sorted(events, key=lambda e: e[0]):
+        if at >= max_steps:
+            break
+        if at > solver.steps:  # no static stop before an event: static_steps beyond the segment
+            wall += solver.run(state, at - solver.steps, static_steps=at - solver.steps + 1,
+                               on_step=record).wall_s
+        event()
+    run = solver.run(state, max_steps - solver.steps, on_step=record)
+    run.wall_s += wall
+    if not frames or frames[-1]["step"] != run.steps:
+        frames.append(_frame(model, state, run.steps, metrics))
+    x = state.positions()
+    final = frames[-1]
+    bad = has_nan(x)
+    layer = model.layers()
+    result = DressResult(
+        outfit.name, spec, run.steps, run.stopped_by, run.seconds, run.wall_s,
+        final["penetrating_vertices_pct"], final["seam_gap_p95_mm"], bad,
+        -1 if bad else edges_through_body(x, model.edges, sdf, person.mesh),
+        {k: v for k, v in final.items() if k not in _BASE}, frames,
+        {name: x[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
+        {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)})
+    if out is not None:
+        result.files = _write(Path(out), result, model, x, cloth.names, person)
+    return result
+
+
+_BASE = ("step", "kinetic_energy_j", "penetrating_vertices_pct", "seam_gap_p95_mm", "nan")
+
+
+def _frame(model: ClothModel, state: ClothState, step: int, metrics: Sequence[Metric]) -> dict:
+    """One recorded step's metrics (see ``dress``); NaN positions give NaN values."""
+    x = state.positions()
+    if has_nan(x):
+        return {"step": step, "kinetic_energy_j": float("nan"), "penetrating_vertices_pct": float("nan"),
+                "seam_gap_p95_mm": float("nan"), "nan": True}
+    frame = {"step": step, "kinetic_energy_j": kinetic_energy(state.velocities(), model.mass),
+             "penetrating_vertices_pct": penetration_percent(x, model.sdf),
+             "seam_gap_p95_mm": seam_gap_p95(x, model.seam_pairs), "nan": False}
+    for metric in metrics:
+        frame.update(metric(model, x))
+    return frame
+
+
+def _write(out: Path, result: DressResult, model: ClothModel, x: np.ndarray, names: list[str],
+           person: Body) -> list[Path]:
+    """Write meshes, ``metrics.json`` and ``drape.png`` into a temporary folder beside ``out``,
+    then move it into place. Returns the final paths."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        layer = model.layers()
+        written = export_garments(tmp, x, model.triangles, model.garment_id, layer, names=names)
+        picture = [(person.vertices, person.faces, np.array(BODY_COLOUR)),
+                   (x, model.triangles, PALETTE[layer % len(PALETTE)])]
+        written.append(render_views(picture, tmp / "drape.png", title=f"{result.outfit} on {result.body}"))
+        metrics = tmp / "metrics.json"
+        final = {k: v for k, v in result.summary().items() if k != "files"}
+        metrics.write_text(json.dumps({"final": final, "frames": result.frames}, indent=1))
+        written.append(metrics)
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return [out / p.name for p in written]
