@@ -1,7 +1,9 @@
 """``seamantic demo``: the main job, end to end on the bundled library.
 
 Builds a store from the library (with isLyingOn from geometry), validates it with SHACL, classifies
-every garment with HermiT, orders every outfit's patterns, and writes it all under ``--out``.
+every garment with HermiT, orders every outfit's patterns, then dresses the default mannequin with
+each of the paper's scenarios (Fig. 6 among them: from the KB to a picture) and writes it all,
+with a contact sheet of the scenarios, under ``--out``.
 """
 
 from __future__ import annotations
@@ -19,13 +21,18 @@ from reasoning.report import render
 from reasoning.validate import validate
 from seamantic.pipeline import import_with_geometry, infer
 
-HELP = "build, validate, classify and order the bundled library; write the results under --out"
+HELP = ("build, validate, classify and order the bundled library, dress the paper's scenarios; "
+        "write the results and a contact sheet under --out")
+DEMO_STEPS = 40
+"""Drape steps per scenario in the demo (coarse, to finish in about a minute on 2 cores)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("seamantic-out"), metavar="DIR",
                         help="output folder (default: %(default)s); its store is rebuilt")
     parser.add_argument("--reasoner", choices=["hermit", "pellet"], default="hermit")
+    parser.add_argument("--steps", type=int, default=DEMO_STEPS, metavar="N",
+                        help="drape steps per scenario (default: %(default)s; 0 skips the drapes)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -70,6 +77,16 @@ def run(args: argparse.Namespace) -> int:
                                         for r in fig6]}, indent=2))
     store.dump(out / "seamantic.trig")
     store.flush()
-    print(f"wrote     {out}/: seamantic.trig, classification.md/.json, validation.json, "
-          f"layers-fig6.json ({time.perf_counter() - start:.1f} s)")
+    written = "seamantic.trig, classification.md/.json, validation.json, layers-fig6.json"
+    if args.steps > 0:
+        from seamantic.scenarios import contact_sheet_png, run_scenarios  # Taichi: only when draping
+
+        results = run_scenarios(out / "scenarios", max_steps=args.steps)
+        for name, r in results.items():
+            print(f"dress     {name:<8} {r.steps} steps ({r.stopped_by}), layer violation "
+                  f"{r.extra['layer_violation_pct']:.2f} %, cloth intersections "
+                  f"{r.extra['cloth_intersections']}, penetrating {r.penetrating_vertices_pct:.2f} %")
+        contact_sheet_png(results, out / "scenarios.png")
+        written += ", scenarios/<name>/ (meshes, metrics.json, drape.png), scenarios.png"
+    print(f"wrote     {out}/: {written} ({time.perf_counter() - start:.1f} s)")
     return 0

@@ -1,0 +1,71 @@
+"""Semantic ablation: every scenario dressed with and without the semantic layering pass.
+
+The two runs are otherwise the same (``seamantic.scenarios.run_scenarios``). Prints, per scenario,
+the final layer violation (%), cloth intersections and penetrating vertices (%) with the pass,
+without it, and their ratio; for Fig. 8 also the steps after the order switch until the layer
+violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
+Prints the wall time and peak RSS.
+
+    python benchmarks/semantic_ablation.py [--out DIR] [--edge-length 0.03] [--max-steps 90] [--self-collision]
+"""
+
+import argparse
+import resource
+import time
+from pathlib import Path
+
+from seamantic.dress import load_outfit
+from seamantic.scenarios import (
+    EDGE_LENGTH,
+    MAX_STEPS,
+    SCENARIOS,
+    contact_sheet_png,
+    run_scenarios,
+)
+
+METRICS = ("layer_violation_pct", "cloth_intersections", "penetrating_vertices_pct")
+TARGET_PCT = 0.5
+
+
+def value(result, metric: str) -> float:
+    return result.extra[metric] if metric in result.extra else getattr(result, metric)
+
+
+def steps_to_order(result, at: int) -> int | None:
+    """Steps after ``at`` until the layer violation is at most TARGET_PCT (None: never)."""
+    return next((f["step"] - at for f in result.frames if f["step"] > at and f["layer_violation_pct"] <= TARGET_PCT),
+                None)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("seamantic-out/ablation"), metavar="DIR")
+    parser.add_argument("--edge-length", type=float, default=EDGE_LENGTH, metavar="M")
+    parser.add_argument("--max-steps", type=int, default=MAX_STEPS, metavar="N")
+    parser.add_argument("--self-collision", action="store_true", help="the solver's cloth contacts on in both runs")
+    args = parser.parse_args()
+    start = time.perf_counter()
+    runs = {semantic: run_scenarios(args.out / ("with" if semantic else "without"), semantic=semantic,
+                                    edge_length=args.edge_length, max_steps=args.max_steps,
+                                    self_collision=args.self_collision)
+            for semantic in (True, False)}
+    sheet = contact_sheet_png(runs[True], args.out / "scenarios.png")
+    print(f"{len(SCENARIOS)} scenarios at {args.edge_length} m, {args.max_steps} drape steps, "
+          f"self collision {'on' if args.self_collision else 'off'}")
+    print(f"{'scenario':<9} {'metric':<26} {'with':>9} {'without':>9} {'ratio':>7}")
+    for name in SCENARIOS:
+        for metric in METRICS:
+            w, wo = value(runs[True][name], metric), value(runs[False][name], metric)
+            ratio = f"{w / wo:7.2f}" if wo else ("      -" if not w else "    inf")
+            print(f"{name:<9} {metric:<26} {w:9.3f} {wo:9.3f} {ratio}")
+        switch = load_outfit(name).switch
+        if switch is not None:
+            reached = {s: steps_to_order(runs[s][name], switch.at_step) for s in (True, False)}
+            print(f"{name:<9} steps after the switch at {switch.at_step} to <= {TARGET_PCT} %: "
+                  f"with {reached[True]}, without {reached[False] if reached[False] is not None else 'never'}")
+    print(f"contact sheet {sheet}; {time.perf_counter() - start:.0f} s, "
+          f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()

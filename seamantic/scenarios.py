@@ -1,0 +1,149 @@
+"""The paper's scenarios end to end: each library outfit of Figs. 4-8 dressed, checked and pictured.
+
+``run_scenarios`` dresses every scenario (``seamantic.dress``) into ``out/<name>/``; ``layer_order``
+measures whether one garment (or pattern) lies outside another where they overlap, by the body's
+signed distance; ``contact_sheet_png`` tiles the drape pictures like the paper's figures.
+Lengths are in metres unless a name says otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.spatial import cKDTree
+
+from kb.errors import InputError
+from physics.meshing import GarmentMesh, mesh_garment
+from physics.render import contact_sheet
+from seamantic.dress import DressResult, body_scene, load_outfit
+from seamantic.dress import dress as dress_outfit
+
+SCENARIOS: dict[str, str] = {
+    "fig4": "Fig. 4: the shirt dressed after the trousers, over them",
+    "fig5": "Fig. 5: only the order reversed, the shirt tucked into the trousers",
+    "fig6": "Fig. 6: shirt, trousers, pullover; the shirt's collar over the pullover",
+    "fig7": "Fig. 7: the simple dress back to front (front anchor on the right hip)",
+    "sleeves": "jacket with its sleeve anchors swapped left and right",
+    "fig8": "Fig. 8: as Fig. 4, the order reversed during the drape",
+}
+"""Library outfit name -> one-line caption (the paper's figure)."""
+
+EDGE_LENGTH = 0.03
+"""Triangle side (m) of the demo's and the tests' coarse meshes."""
+PICTURE_EDGE_LENGTH = 0.015
+"""Triangle side (m) for pictures."""
+MAX_STEPS = 90
+"""Drape steps (1/60 s each) per scenario; a scenario whose order switches gets them after the switch."""
+
+
+def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
+                  names: Iterable[str] = SCENARIOS, self_collision: bool = False,
+                  metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
+                  ) -> dict[str, DressResult]:
+    """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.
+
+    ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
+    (off by default: the coarse demo relies on the layering pass and pre-positioning to keep the
+    garments apart, at a sixth of the cost). ``progress(name, step, frame)`` sees every recorded frame.
+    """
+    results = {}
+    for name in names:
+        if name not in SCENARIOS:
+            raise InputError(f"unknown scenario {name!r} (one of {', '.join(SCENARIOS)})")
+        switch = load_outfit(name).switch
+        steps = max_steps + (switch.at_step if switch is not None else 0)
+        report = None if progress is None else (lambda step, frame, name=name: progress(name, step, frame))
+        results[name] = dress_outfit(name, out=Path(out) / name, edge_length=edge_length, max_steps=steps,
+                                     semantic=semantic, self_collision=self_collision,
+                                     metrics_every=metrics_every, progress=report)
+    return results
+
+
+def garment_mesh(scenario: str, garment: str, edge_length: float) -> GarmentMesh:
+    """A scenario garment's cloth mesh as ``dress`` meshes it: its faces and each vertex's panel
+    follow the order of ``DressResult.positions[garment]``."""
+    return mesh_garment(load_outfit(scenario).garments[garment], edge_length)
+
+
+@dataclass
+class Overlap:
+    """Where an outer selection overlaps an inner one: the number of outer vertices with inner
+    cloth within the radius, the share (%) of them farther from the body than the closest inner
+    point, and the mean of (outer − inner) body distance over them, mm."""
+
+    vertices: int
+    in_order_pct: float
+    mean_gap_mm: float
+
+
+def layer_order(result: DressResult, scenario: str, outer: Iterable[str], inner: Iterable[str],
+                edge_length: float, radius: float) -> Overlap:
+    """How ``outer`` lies over ``inner`` in a draped scenario. Selections name garments
+    (``"shirt"``) or patterns (``"shirt/collar"``); a garment selection holds all of its patterns
+    but those named elsewhere in the same call. An outer vertex overlaps when the inner surface is
+    within ``radius`` m; its gap is the body's signed distance at it minus that at the closest
+    inner surface point."""
+    outer, inner = list(outer), list(inner)
+    named = {s for s in outer + inner if "/" in s}
+    points = np.concatenate([x for x, _ in _select(result, scenario, outer, named, edge_length)])
+    corners = np.concatenate([x[f] for x, f in _select(result, scenario, inner, named, edge_length)])
+    centres = cKDTree(corners.mean(axis=1))
+    reach = float(np.linalg.norm(corners - corners.mean(axis=1, keepdims=True), axis=2).max())
+    near = centres.query_ball_point(points, radius + reach)
+    rows = np.repeat(np.arange(len(points)), [len(n) for n in near])
+    if len(rows) == 0:
+        return Overlap(0, 0.0, 0.0)
+    cand = np.concatenate(near).astype(np.int64)
+    closest = trimesh.triangles.closest_point(corners[cand], points[rows])
+    dist = np.linalg.norm(closest - points[rows], axis=1)
+    order = np.lexsort((dist, rows))
+    first = order[np.r_[True, rows[order][1:] != rows[order][:-1]]]
+    first = first[dist[first] <= radius]
+    if len(first) == 0:
+        return Overlap(0, 0.0, 0.0)
+    sdf = body_scene(result.body)[2]
+    gap = sdf.distance(points[rows[first]]) - sdf.distance(closest[first])
+    return Overlap(len(first), float(100.0 * np.mean(gap > 0)), float(1000.0 * gap.mean()))
+
+
+def _select(result: DressResult, scenario: str, selection: list[str], named: set[str],
+            edge_length: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(positions, faces) of each selected garment or pattern; faces index the positions and lie
+    wholly within the selection."""
+    parts = []
+    for item in selection:
+        garment, _, panel = item.partition("/")
+        mesh = garment_mesh(scenario, garment, edge_length)
+        x = result.positions[garment]
+        if panel:
+            keep = mesh.panel_of_vertex == panel
+        else:
+            keep = ~np.isin([f"{garment}/{p}" for p in mesh.panel_of_vertex], list(named))
+        index = np.full(len(x), -1)
+        index[keep] = np.arange(np.count_nonzero(keep))
+        faces = mesh.faces[keep[mesh.faces].all(axis=1)]
+        parts.append((x[keep], index[faces]))
+    return parts
+
+
+def caption(name: str, result: DressResult) -> str:
+    """A tile's caption: the scenario, its figure, and its key numbers."""
+    return (f"{name} - {SCENARIOS[name]} | layer violation {result.extra['layer_violation_pct']:.2f} %, "
+            f"{result.extra['cloth_intersections']} cloth intersections, "
+            f"{result.penetrating_vertices_pct:.2f} % in the body, {result.steps} steps")
+
+
+def contact_sheet_png(results: dict[str, DressResult], path: Path, columns: int = 2) -> Path:
+    """One PNG of all scenarios like the paper's figures: each tile is a scenario's ``drape.png``
+    (written by ``run_scenarios``), captioned by ``caption``."""
+    tiles = []
+    for name, result in results.items():
+        picture = next((p for p in result.files if p.name == "drape.png"), None)
+        if picture is None:
+            raise InputError(f"{name}: no drape.png; dress the scenarios with an output folder")
+        tiles.append((caption(name, result), picture))
+    return contact_sheet(tiles, path, columns)
