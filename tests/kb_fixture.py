@@ -22,6 +22,7 @@ from pyoxigraph import BlankNode, Literal, NamedNode, Quad
 
 from kb.namespaces import RDF, RDFS, XSD, Graphs, g, instance
 from kb.store import GarmentStore
+from queries.endpoint import Endpoint, push
 from reasoning.classify import classify
 from reasoning.order import compute_order
 from reasoning.summary import summarise
@@ -207,3 +208,9 @@ def oxigraph_server(tmp_path_factory):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def pushed(server_url: str, store: GarmentStore) -> tuple[Endpoint, dict[str, int]]:
+    """An endpoint on ``server_url`` holding ``store``'s graphs, and the triples sent per graph."""
+    endpoint = Endpoint.at(server_url)
+    return endpoint, push(store, endpoint)

@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from kb_fixture import LIBRARY_PARAMS, SAMPLE_PARAMS, build_store, library_store
+from kb_fixture import LIBRARY_PARAMS, SAMPLE_PARAMS, build_store, library_store, pushed
 from kb_fixture import oxigraph_server as _server
 
 from kb.errors import InputError
@@ -23,8 +23,7 @@ def store():
 
 @pytest.fixture(scope="module")
 def endpoint(oxigraph_server, store):
-    ep = Endpoint.at(oxigraph_server)
-    sent = push(store, ep)
+    ep, sent = pushed(oxigraph_server, store)
     assert sent[Graphs.ASSERTED.value] == store.count(Graphs.ASSERTED) > 0
     assert sent[Graphs.ORDER.value] == store.count(Graphs.ORDER) > 0
     return ep

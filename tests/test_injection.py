@@ -3,12 +3,12 @@ nothing is modified and no extra rows appear."""
 
 import pyoxigraph as ox
 import pytest
-from kb_fixture import build_store
+from kb_fixture import build_store, pushed
 from kb_fixture import oxigraph_server as _server
 
 from kb.errors import InputError
 from kb.namespaces import Graphs, g, instance
-from queries.endpoint import Endpoint, push, run_remote
+from queries.endpoint import push, run_remote
 from queries.runner import run_query
 
 oxigraph_server = pytest.fixture(scope="module")(_server)
@@ -38,9 +38,7 @@ def store():
 
 @pytest.fixture(scope="module")
 def endpoint(oxigraph_server, store):
-    ep = Endpoint.at(oxigraph_server)
-    push(store, ep)
-    return ep
+    return pushed(oxigraph_server, store)[0]
 
 
 def remote_count(endpoint, tmp_path):
