@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Iterable, Mapping
 from importlib import resources
@@ -41,8 +42,8 @@ class GarmentStore:
 
     def _ensure_tbox(self) -> None:
         source = ontology_path().read_bytes()
-        marker = ox.Quad(Graphs.TBOX, ox.NamedNode(PREFIXES["g"] + "sourceSize"),
-                         ox.Literal(str(len(source))), Graphs.TBOX)
+        marker = ox.Quad(Graphs.TBOX, ox.NamedNode(PREFIXES["g"] + "sourceDigest"),
+                         ox.Literal(hashlib.sha256(source).hexdigest()), Graphs.TBOX)
         if marker in self.store:
             return
         if self.store.contains_named_graph(Graphs.TBOX):
