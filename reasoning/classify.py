@@ -6,7 +6,8 @@ The reasoner runs once per distinct signature: the representative modules are ba
 reasoner runs, fanned out over an executor, and the results mapped back by pattern key.
 ``isSewedWith`` is the transitive, symmetric closure of the seams within a garment: every ordered
 pair of patterns of one seam-connected group, ``x isSewedWith x`` included (as HermiT infers it).
-It is streamed as Turtle into ``graph/inferred`` on a writer thread while the reasoner runs.
+It needs only the garments' parts and seams, so it is streamed as Turtle into ``graph/inferred``
+on a writer thread while the other facts are read and the reasoner runs.
 ``modules="whole"`` reasons over all modules in one run instead (the reference for the fast path).
 """
 
@@ -20,7 +21,7 @@ import threading
 import time
 from collections import defaultdict
 from collections.abc import Iterable, Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from itertools import chain
 
@@ -33,7 +34,7 @@ from kb.errors import InputError
 from kb.namespaces import GARMENT, OWL, RDF, Graphs
 from kb.store import GarmentStore
 from reasoning import owl
-from reasoning.closure import GarmentFacts, module_ntriples, read_garments
+from reasoning.closure import GarmentFacts, Structure, module_ntriples, read_garments, read_structure
 from reasoning.report import ClassificationReport, because, clash
 
 CHUNK = 150
@@ -83,30 +84,33 @@ def _without_gc() -> Iterator[None]:
 
 def _classify(store: GarmentStore, reasoner: str, executor: Executor | None, modules: str,
               property_values: bool) -> ClassificationReport:
-    garments = read_garments(store)
+    structure = read_structure(store)
     tbox = owl.tbox_ntriples(store)
     defs = owl.definitions(owl.tbox_world(tbox))
     with InferredWriter(store) as writer:
         if modules == "whole":
+            garments = read_garments(store, structure)
             types, sewed, depths = _reason_whole(tbox, reasoner, garments, property_values)
-            writer.write(sewed_turtle(garments) if sewed is None else _pairs_turtle(sewed))
-        else:
-            types, depths = _reason_signatures(tbox, reasoner, garments, executor,
-                                               lambda: writer.write(sewed_turtle(garments)))
+            writer.write(sewed_turtle(structure) if sewed is None else _pairs_turtle(sewed))
+        else:  # isSewedWith needs only the structure: it loads while the rest is read and reasoned
+            writer.write(sewed_turtle(structure))
+            garments = read_garments(store, structure)
+            types, depths = _reason_signatures(tbox, reasoner, garments, executor)
         report = _report(reasoner, garments, types, depths, defs)
         writer.write(_types_turtle(report))
     return report
 
 
 class InferredWriter:
-    """Replaces ``graph/inferred`` by Turtle chunks loaded on a thread (pyoxigraph releases the GIL
-    while it loads, so the reasoner and Python work go on meanwhile). On an exception the graph is
-    removed, so no partial result stays."""
+    """Replaces ``graph/inferred`` by Turtle statements generated and loaded on a thread (pyoxigraph
+    releases the GIL while it loads, so reading, reasoning and the report go on meanwhile). On an
+    exception the graph is removed, so no partial result stays."""
 
     def __init__(self, store: GarmentStore) -> None:
         self.store = store
-        self._chunks: queue.Queue = queue.Queue(maxsize=2)
+        self._pending: queue.Queue = queue.Queue()
         self._error: BaseException | None = None
+        self._cancelled = threading.Event()
         self._thread = threading.Thread(target=self._load, daemon=True)
 
     def __enter__(self) -> InferredWriter:
@@ -116,32 +120,26 @@ class InferredWriter:
         return self
 
     def write(self, statements: Iterable[str]) -> None:
-        """Queue Turtle statements (each ending in a newline) in chunks of about ``BATCH`` bytes."""
-        parts, size = [], 0
-        for text in statements:
-            parts.append(text)
-            size += len(text)
-            if size >= BATCH:
-                self._put("".join(parts).encode())
-                parts, size = [], 0
-        if parts:
-            self._put("".join(parts).encode())
-
-    def _put(self, data: bytes | None) -> None:
+        """Queue Turtle statements (each ending in a newline); returns at once."""
         if self._error is not None:
             raise self._error
-        self._chunks.put(data)  # the thread consumes every chunk, so this never blocks for good
+        self._pending.put(statements)
 
     def _load(self) -> None:
-        while (data := self._chunks.get()) is not None:
-            if self._error is None:
-                try:
+        while (statements := self._pending.get()) is not None:
+            try:
+                for data in _batches(statements):
+                    if self._cancelled.is_set():
+                        break
                     self.store.store.load(data, format=ox.RdfFormat.TURTLE, to_graph=Graphs.INFERRED, lenient=True)
-                except Exception as exc:  # re-raised on the main thread
-                    self._error = exc
+            except Exception as exc:  # re-raised on the main thread
+                self._error = exc
+                self._cancelled.set()
 
     def __exit__(self, kind, exc, tb) -> None:
-        self._chunks.put(None)
+        if kind is not None:
+            self._cancelled.set()
+        self._pending.put(None)
         self._thread.join()
         if kind is None and self._error is None:
             self.store.store.add_graph(Graphs.INFERRED)
@@ -152,31 +150,37 @@ class InferredWriter:
             raise self._error
 
 
-def seam_groups(garments: list[GarmentFacts]) -> Iterator[list[str]]:
+def _batches(statements: Iterable[str]) -> Iterator[bytes]:
+    """The statements joined into chunks of about ``BATCH`` bytes."""
+    parts, size = [], 0
+    for text in statements:
+        parts.append(text)
+        size += len(text)
+        if size >= BATCH:
+            yield "".join(parts).encode()
+            parts, size = [], 0
+    if parts:
+        yield "".join(parts).encode()
+
+
+def seam_groups(structure: Structure) -> Iterator[list[str]]:
     """The IRIs of each seam-connected group of patterns (within a garment); unsewn patterns are in none."""
-    if not garments:
+    pairs, n = structure.seams, len(structure.patterns)
+    if not len(pairs):
         return
-    sizes = [len(g.patterns) for g in garments]
-    sewn = [np.asarray(g.sewn, dtype=np.int64).reshape(-1, 2) for g in garments]
-    counts = [len(s) for s in sewn]
-    pairs = np.concatenate(sewn) + np.repeat(np.cumsum([0, *sizes[:-1]], dtype=np.int64), counts)[:, None]
-    n = sum(sizes)
     graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
     _, labels = connected_components(graph, directed=False)
-    on_seam = np.zeros(n, dtype=bool)
-    on_seam[pairs.ravel()] = True
-    nodes = np.flatnonzero(on_seam)
+    nodes = np.unique(pairs.ravel())
     nodes = nodes[np.argsort(labels[nodes], kind="stable")]
-    iris = [p.iri for g in garments for p in g.patterns]
+    iris = structure.patterns
     for group in np.split(nodes, np.flatnonzero(np.diff(labels[nodes])) + 1):
-        if len(group):
-            yield [iris[i] for i in group.tolist()]
+        yield [iris[i] for i in group.tolist()]
 
 
-def sewed_turtle(garments: list[GarmentFacts]) -> Iterator[str]:
+def sewed_turtle(structure: Structure) -> Iterator[str]:
     """isSewedWith as Turtle, one statement per pattern: ``<x> g:isSewedWith <y1>, <y2>, ... .``
     with every member of its seam group as object (itself included)."""
-    for group in seam_groups(garments):
+    for group in seam_groups(structure):
         members = [f"<{iri}>" for iri in group]
         objects = ", ".join(members) + " .\n"
         yield from (m + _SEWED + objects for m in members)
@@ -198,9 +202,9 @@ def _types_turtle(report: ClassificationReport) -> Iterator[str]:
             yield f"<{entry['iri']}>{_TYPE}{text}"
 
 
-def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts], executor: Executor | None,
-                       meanwhile) -> tuple[dict, dict]:
-    """Garment / pattern IRI → classes, and class depths; ``meanwhile()`` runs while the reasoner does."""
+def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts],
+                       executor: Executor | None) -> tuple[dict, dict]:
+    """Garment / pattern IRI → classes, and class depths."""
     counting = can_count(tbox)
     groups: dict[tuple, list[GarmentFacts]] = defaultdict(list)
     for garment in garments:
@@ -209,14 +213,13 @@ def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts],
     chunks = [reps[i:i + CHUNK] for i in range(0, len(reps), CHUNK)]
     jobs = [(tbox, reasoner, c) for c in chunks]
     if executor is not None:
-        results = _gather(executor, jobs, meanwhile)
+        results = _gather(executor, jobs)
     elif len(chunks) > 1:  # fresh interpreters: a forked child would count the parent's pages as its own
         workers = min(len(chunks), os.cpu_count() or 1)
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            results = _gather(pool, jobs, meanwhile)
-    else:  # one chunk: the reasoner's JVM runs while this thread writes
-        with ThreadPoolExecutor(1) as pool:
-            results = _gather(pool, jobs, meanwhile)
+            results = _gather(pool, jobs)
+    else:
+        results = [_reason_chunk(job) for job in jobs]
     failed = [c for c, r in zip(chunks, results) if r is None]
     if failed:
         bad = [g for c in failed for g in _locate(tbox, reasoner, c)]
@@ -232,9 +235,8 @@ def _reason_signatures(tbox: bytes, reasoner: str, garments: list[GarmentFacts],
     return types, results[0][1] if results else {}
 
 
-def _gather(executor: Executor, jobs: list, meanwhile) -> list:
+def _gather(executor: Executor, jobs: list) -> list:
     futures = [executor.submit(_reason_chunk, job) for job in jobs]
-    meanwhile()
     return [f.result() for f in futures]
 
 

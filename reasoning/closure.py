@@ -10,11 +10,12 @@ every run and never stored.
 from __future__ import annotations
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from itertools import repeat
+from functools import partial
+from itertools import chain, repeat
 
 import numpy as np
-
 import pyoxigraph as ox
 
 from kb.namespaces import GARMENT, OWL, RDF, RDFS, Graphs
@@ -64,20 +65,63 @@ class GarmentFacts:
 _NOT_CLASSES = ", ".join([*(f"<{GARMENT}{c}>" for c in ("ClothPattern", "Edge", "Seam", "Anchor")), f"<{OWL}NamedIndividual>"])
 
 
-def read_garments(store: GarmentStore) -> list[GarmentFacts]:
+@dataclass(slots=True)
+class Structure:
+    """Which patterns make up which garment, and the seams: garment IRIs (sorted), the pattern IRIs
+    of all garments in garment order (each garment's sorted), the pattern count of each garment and
+    the asserted isDirectlySewedWith pairs within one garment as positions into ``patterns``
+    (an (m, 2) array, grouped by garment)."""
+
+    garments: list[str]
+    patterns: list[str]
+    sizes: np.ndarray
+    seams: np.ndarray
+
+    @property
+    def owner(self) -> np.ndarray:
+        """The garment position of each pattern."""
+        return np.repeat(np.arange(len(self.garments)), self.sizes)
+
+
+def read_structure(store: GarmentStore) -> Structure:
+    """Garments, their parts (``hasPart`` or ``isPartOf``) and seams from ``graph/asserted``: what
+    ``isSewedWith`` needs, read before the rest of the facts so that it can be written meanwhile."""
+    has, of, sewn = f"<{GARMENT}hasPart>", f"<{GARMENT}isPartOf>", f"<{GARMENT}isDirectlySewedWith>"
+    with ThreadPoolExecutor(4) as pool:  # pyoxigraph evaluates and serializes without the GIL
+        tables = list(pool.map(partial(_tsv, store), [
+            f"SELECT ?g WHERE {{ GRAPH {_ASSERTED} {{ ?g a <{GARMENT}Garment> }} }}",
+            f"SELECT ?g ?p WHERE {{ GRAPH {_ASSERTED} {{ ?g {has} ?p }} }}",
+            f"SELECT ?g ?p WHERE {{ GRAPH {_ASSERTED} {{ ?p {of} ?g FILTER NOT EXISTS {{ ?g {has} ?p }} }} }}",
+            f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a {sewn} ?b }} }}"]))
+    parts: dict[str, list] = {gar: [] for gar in _iris(tables[0])}
+    for table in tables[1:3]:  # each (garment, pattern) pair once
+        flat = _iris(table)
+        for gar, pat in zip(flat[0::2], flat[1::2]):
+            parts.setdefault(gar, []).append(pat)
+    garments = sorted(parts)
+    members = [sorted(parts[gar]) for gar in garments]
+    patterns = list(chain.from_iterable(members))
+    sizes = np.fromiter(map(len, members), dtype=np.int64, count=len(members))
+    structure = Structure(garments, patterns, sizes, np.zeros((0, 2), dtype=np.int64))
+    index = dict(zip(patterns, range(len(patterns))))
+    flat = _iris(tables[3])
+    ends = np.fromiter(map(index.get, flat, repeat(-1)), dtype=np.int64, count=len(flat)).reshape(-1, 2)
+    owner = structure.owner
+    ends = ends[(ends >= 0).all(axis=1)]
+    ends = ends[owner[ends[:, 0]] == owner[ends[:, 1]]]  # seams within one garment
+    structure.seams = ends[np.argsort(owner[ends[:, 0]], kind="stable")]
+    return structure
+
+
+def read_garments(store: GarmentStore, structure: Structure | None = None) -> list[GarmentFacts]:
     """All garments of the store with their patterns, hulls (asserted or geometry), types and seams.
 
     Asserted facts come from ``graph/asserted`` only, so earlier inferences never feed back. Flat
-    SELECTs, one per predicate, parsed from TSV in bulk (no per-row RDF term objects); seams are
-    mapped to pattern positions with numpy. Sorted by garment IRI, patterns by IRI.
+    SELECTs, one per predicate, parsed from TSV in bulk (no per-row RDF term objects). Sorted by
+    garment IRI, patterns by IRI. ``structure`` is :func:`read_structure`'s result, if already read.
     """
+    structure = structure or read_structure(store)
     names = dict(_pairs(store, f"SELECT ?s ?l WHERE {{ GRAPH {_ASSERTED} {{ ?s <{RDFS}label> ?l }} }}", True))
-    parts: dict[str, set] = {gar: set() for gar in _column(
-        store, f"SELECT ?g WHERE {{ GRAPH {_ASSERTED} {{ ?g a <{GARMENT}Garment> }} }}")}
-    for prop, swap in (("hasPart", False), ("isPartOf", True)):
-        for a, b in _pairs(store, f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a <{GARMENT}{prop}> ?b }} }}"):
-            gar, pat = (b, a) if swap else (a, b)
-            parts.setdefault(gar, set()).add(pat)
     single: dict[str, str] = {}  # pattern → its hull; patterns on several hulls also in ``several``
     several: dict[str, set] = {}
     for graph in (_ASSERTED, _GEOMETRY):
@@ -96,40 +140,27 @@ def read_garments(store: GarmentStore) -> list[GarmentFacts]:
         return keys.setdefault(key, (key, frozenset(hulls), frozenset(kinds)))
 
     by_hull: dict[str | None, tuple] = {}  # the usual pattern: one hull (or none), no asserted class
-    garments, iris = [], []
-    for gar in sorted(parts):
-        facts = GarmentFacts(gar, names.get(gar) or _tail(gar), frozenset(types.get(gar, ()) | {_GARMENT}))
-        for pat in sorted(parts[gar]):
+    garments = []
+    ends = np.cumsum(structure.sizes)
+    starts = ends - structure.sizes
+    owners = structure.owner[structure.seams[:, 0]]
+    counts = np.bincount(owners, minlength=len(structure.garments))
+    seams = np.split(structure.seams - starts[owners][:, None], np.cumsum(counts)[:-1])
+    for gar, start, end, sewn in zip(structure.garments, starts.tolist(), ends.tolist(), seams):
+        facts = GarmentFacts(gar, names.get(gar) or _tail(gar), frozenset(types.get(gar, ()) | {_GARMENT}),
+                             sewn=sewn)
+        for pat in structure.patterns[start:end]:
             if pat in types or pat in several:
                 key = facts_key(several.get(pat) or {single[pat]} if pat in single else (), types.get(pat, ()))
             else:
                 hull = single.get(pat)
                 key = by_hull.get(hull) or by_hull.setdefault(hull, facts_key(() if hull is None else (hull,), ()))
             facts.patterns.append(PatternFacts(pat, names.get(pat) or _tail(pat), key[1], key[2], key[0]))
-            iris.append(pat)
         garments.append(facts)
-    _add_seams(store, garments, iris)
     return garments
 
 
 _GARMENT = GARMENT + "Garment"
-
-
-def _add_seams(store: GarmentStore, garments: list[GarmentFacts], iris: list[str]) -> None:
-    """Each garment's ``sewn``: its asserted isDirectlySewedWith pairs as pattern positions."""
-    index = dict(zip(iris, range(len(iris))))
-    text = _tsv(store, f"SELECT ?a ?b WHERE {{ GRAPH {_ASSERTED} {{ ?a <{GARMENT}isDirectlySewedWith> ?b }} }}")
-    flat = text.replace("<", "").replace(">", "").split()
-    ends = np.fromiter(map(index.get, flat, repeat(-1)), dtype=np.int64, count=len(flat)).reshape(-1, 2)
-    sizes = np.array([len(g.patterns) for g in garments], dtype=np.int64)
-    owner = np.repeat(np.arange(len(garments)), sizes)
-    ends = ends[(ends >= 0).all(axis=1)]
-    ends = ends[owner[ends[:, 0]] == owner[ends[:, 1]]]  # seams within one garment
-    ends = ends[np.argsort(owner[ends[:, 0]], kind="stable")]
-    positions = ends - (np.cumsum(sizes) - sizes)[owner[ends[:, 0]]][:, None]
-    counts = np.bincount(owner[ends[:, 0]], minlength=len(garments))
-    for garment, sewn in zip(garments, np.split(positions, np.cumsum(counts)[:-1])):
-        garment.sewn = sewn
 
 
 def module_ntriples(garments: list[GarmentFacts], sewing: bool = False) -> str:
@@ -190,16 +221,16 @@ def _tsv(store: GarmentStore, sparql: str) -> str:
     return data[data.find("\n") + 1:]
 
 
-def _column(store: GarmentStore, sparql: str) -> list[str]:
-    """The IRIs of a one-column SELECT of IRIs (IRIs hold no '<', '>' or whitespace)."""
-    return _tsv(store, sparql).replace("<", "").replace(">", "").split()
+def _iris(table: str) -> list[str]:
+    """The IRIs of a TSV table of IRIs, row by row (IRIs hold no '<', '>' or whitespace)."""
+    return table.replace("<", "").replace(">", "").split()
 
 
 def _pairs(store: GarmentStore, sparql: str, literal: bool = False) -> zip:
     """The (IRI, IRI) rows of a two-column SELECT, or (IRI, literal value) rows if ``literal``."""
     text = _tsv(store, sparql)
     if not literal:
-        flat = text.replace("<", "").replace(">", "").split()
+        flat = _iris(text)
         return zip(flat[0::2], flat[1::2])
     flat = text.replace("\n", "\t").split("\t")  # TSV escapes tabs and newlines inside literals
     return zip([s[1:-1] for s in flat[0:-1:2]], map(_literal, flat[1::2]))

@@ -9,7 +9,9 @@ Vocabulary (prefix ``g:``):
 - ``g:hullProfile`` (Garment → xsd:string): the covered hulls' local names, sorted, space-separated;
 - ``g:patternCount`` (Garment → xsd:integer): the number of its patterns (``isPartOf``);
 - ``g:lacksAnchorOn`` (Garment → bsh): a covered hull that no pattern's anchor has as ``anchorSegment``;
-- ``g:garmentCount`` (class → xsd:integer): garments of each ``g:`` garment class, asserted or inferred.
+- ``g:garmentCount`` (class → xsd:integer): garments of each ``g:`` garment class, asserted or inferred;
+- a ``g:HullCoverage`` node ``<garment>/coverage/<hull>`` per covered hull: ``g:coverageOf`` the
+  garment, ``g:coverageHull`` the hull, ``g:coveragePatterns`` how many of its patterns lie there.
 """
 
 from __future__ import annotations
@@ -43,10 +45,15 @@ def summary_triples(store: GarmentStore) -> list[ox.Triple]:
     triples, counts = [], Counter()
     for garment in garments:
         patterns = parts.get(garment, set())
-        hulls = set().union(*(lying.get(p, ()) for p in patterns))
+        on_hull = Counter(h for p in patterns for h in lying.get(p, ()))
+        hulls = set(on_hull)
         anchored = {s for p in patterns for a in anchors.get(p, ()) for s in segments.get(a, ())}
         triples.append(ox.Triple(garment, g("patternCount"), ox.Literal(len(patterns))))
         triples += [ox.Triple(garment, g("coversHull"), h) for h in hulls]
+        for hull, n in on_hull.items():
+            node = ox.NamedNode(f"{garment.value}/coverage/{hull.value[len(GARMENT):]}")
+            triples += [ox.Triple(node, g("coverageOf"), garment), ox.Triple(node, g("coverageHull"), hull),
+                        ox.Triple(node, g("coveragePatterns"), ox.Literal(n))]
         triples += [ox.Triple(garment, g("lacksAnchorOn"), h) for h in hulls - anchored]
         profile = " ".join(sorted(h.value[len(GARMENT):] for h in hulls))
         triples.append(ox.Triple(garment, g("hullProfile"), ox.Literal(profile)))

@@ -1,15 +1,28 @@
-"""Signature-batched classification equals one monolithic HermiT run over the same ABox."""
+"""Signature-batched classification equals one monolithic HermiT run over the same ABox.
 
+On 150 garments the monolithic run is made in the test. On 500 it takes about 560 s here (HermiT's
+time over the closed modules grows with about the third power of the collection: 150 garments 11 s,
+300 garments 85 s), so its result is recorded in ``reference/monolithic_hermit_500.json`` with the
+digest of the TBox it ran on; ``SEAMANTIC_SLOW=1`` makes the run live, and
+``python tests/test_scale.py`` records it again after a TBox change.
+"""
+
+import hashlib
+import json
+import os
 import random
+import sys
+from pathlib import Path
+
+import pytest
 
 from kb.namespaces import Graphs
-from kb.store import GarmentStore
+from kb.store import GarmentStore, ontology_path
 from reasoning.classify import classify
 from test_classify import add_garment
 
 GARMENTS = 150
-"""The issue asks for 500: one monolithic HermiT run over 500 such garments (~750 patterns) did not
-finish within 10 minutes here (2 shared cores), nor over 500 garments of ~4 patterns (293 s, alone)."""
+REFERENCE = Path(__file__).parent / "reference" / "monolithic_hermit_500.json"
 HULLS = ["neck", "leftArm", "rightArm", "torso", "leftLeg", "rightLeg", "bothLegs", "torsoAndLegs", None]
 
 
@@ -44,6 +57,36 @@ def test_signature_batches_match_monolithic_hermit():
                                                          "Garment"}
 
 
+def _classes(report) -> dict:
+    return {"garments": [[e["iri"], e["classes"]] for e in report.garments],
+            "patterns": [[p["iri"], p["classes"]] for p in report.patterns]}
+
+
+def _tbox_digest() -> str:
+    return hashlib.sha256(ontology_path().read_bytes()).hexdigest()
+
+
+def record_reference(n: int = 500) -> dict:
+    """One monolithic HermiT run over ``varied_store(n)``: every garment's and pattern's classes."""
+    whole = classify(varied_store(n), "hermit", modules="whole", property_values=False)
+    return {"garments_in_collection": n, "tbox_sha256": _tbox_digest(), "seconds": round(whole.seconds, 1),
+            **_classes(whole)}
+
+
+def test_signature_batches_match_the_recorded_monolithic_hermit_run_on_500():
+    reference = json.loads(REFERENCE.read_text())
+    assert reference["tbox_sha256"] == _tbox_digest(), "the TBox changed: record again (python tests/test_scale.py)"
+    fast = classify(varied_store(reference["garments_in_collection"]), "hermit")
+    assert len(fast.garments) == 500 and len(fast.patterns) > 700
+    assert _classes(fast) == {k: reference[k] for k in ("garments", "patterns")}
+
+
+@pytest.mark.skipif(not os.environ.get("SEAMANTIC_SLOW"), reason="about 10 minutes: set SEAMANTIC_SLOW=1")
+def test_signature_batches_match_a_live_monolithic_hermit_run_on_500():
+    fast = classify(varied_store(500), "hermit")
+    assert _classes(fast) == {k: v for k, v in record_reference().items() if k in ("garments", "patterns")}
+
+
 def test_is_sewed_with_matches_hermit_property_values():
     store = varied_store(80, seed=3)
     fast = classify(store, "hermit")
@@ -53,3 +96,9 @@ def test_is_sewed_with_matches_hermit_property_values():
     whole_graph = set(store.graph_triples(Graphs.INFERRED))
     assert fast_graph == whole_graph
     assert sum(1 for t in whole_graph if t.predicate.value.endswith("isSewedWith")) > 100
+
+
+if __name__ == "__main__":  # record the monolithic reference
+    REFERENCE.parent.mkdir(exist_ok=True)
+    REFERENCE.write_text(json.dumps(record_reference(), indent=0) + "\n")
+    print(f"wrote {REFERENCE}", file=sys.stderr)
