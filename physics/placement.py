@@ -1,12 +1,13 @@
 """Pre-positioning: cloth patterns wrapped around the body segment hulls, from anchors and seams.
 
 An anchored pattern is wrapped onto its anchor's hull: the anchor position lands on the feature
-point projected onto that hull, the anchor's up-vector follows the hull axis, and the pattern's
-across-direction (up turned a quarter clockwise) becomes arc length around the hull in one fixed
-sense (increasing hull angle, so that the pattern's +z side faces out). Each pattern sits
-``clearance + layer * layer_gap`` metres outside the hull. Unanchored patterns follow their seams
-(see ``place_garment``). ``place_outfit`` then keeps each layer outside the ones below it.
-Lengths are in metres.
+point moved radially onto that hull, at the point's own height along the axis (also beyond the
+hull's end: a waist-to-hip point lies above the leg hulls), the anchor's up-vector follows the hull
+axis, and the pattern's across-direction (up turned a quarter clockwise) becomes arc length around
+the hull in one fixed sense (increasing hull angle, so that the pattern's +z side faces out). Each
+pattern sits ``clearance + layer * layer_gap`` metres outside the hull. Unanchored patterns follow
+their seams (see ``place_garment``). ``place_outfit`` then keeps each layer outside the ones below
+it. Lengths are in metres.
 """
 
 from __future__ import annotations
@@ -16,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from kb.anatomy import FEATURE_POINTS_ON_SEGMENT
 from kb.errors import InputError
 from kb.pattern import GarmentFile, Panel, euler_xyz
 from physics.body import Body
-from physics.hull import SegmentHull, projected_feature_points
+from physics.hull import SegmentHull
 from physics.meshing import GarmentMesh, mesh_garment
 from physics.sdf import SDF
 
@@ -126,12 +128,11 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
     mesh = mesh_garment(gf, edge_length)
     sdf = sdf or SDF.from_mesh(body.mesh, 0.01)
     arcs = _Arcs()
-    projected = projected_feature_points(body, hulls)
     offset = {p: clearance + layers.get(p, 0) * layer_gap for p in gf.panels}
     wraps: dict[str, _Wrap] = {}
     for name, panel in gf.panels.items():
         if panel.anchor is not None:
-            wraps[name] = _anchored(gf, panel, hulls, projected, offset[name], arcs)
+            wraps[name] = _anchored(gf, panel, body, hulls, offset[name], arcs)
     if not wraps:
         raise InputError(f"{gf.path}: no pattern has an anchor, so the garment cannot be pre-positioned")
     positions = np.zeros((len(mesh.vertices2d), 3))
@@ -205,19 +206,19 @@ def _ids(mesh: GarmentMesh, panel: str) -> slice:
     return slice(start, start + len(mesh.panels[panel].vertices2d))
 
 
-def _anchored(gf: GarmentFile, panel: Panel, hulls: dict[str, SegmentHull],
-              projected: dict[tuple[str, str], np.ndarray], offset: float, arcs: _Arcs) -> _Wrap:
+def _anchored(gf: GarmentFile, panel: Panel, body: Body, hulls: dict[str, SegmentHull], offset: float,
+              arcs: _Arcs) -> _Wrap:
     a = panel.anchor
     where = f"{gf.path}: pattern {panel.name!r}: anchor"
     if a.segment not in hulls:
         raise InputError(f"{where} names unknown hull {a.segment!r}")
-    if (a.feature_point, a.segment) not in projected:
+    if a.feature_point not in FEATURE_POINTS_ON_SEGMENT[a.segment]:
         raise InputError(f"{where}: feature point {a.feature_point!r} is not on hull {a.segment!r}")
     up = np.asarray(a.up, dtype=np.float64)
     if not np.linalg.norm(up) > 0:
         raise InputError(f"{where} has a zero up-vector")
     hull = hulls[a.segment]
-    t, angle, _ = hull.to_cylindrical(projected[a.feature_point, a.segment][None])
+    t, angle, _ = hull.to_cylindrical(body.feature_points[a.feature_point][None])  # not clamped to the hull
     return _Wrap(hull, offset, np.asarray(a.position, dtype=np.float64), up / np.linalg.norm(up), 1.0,
                  float(t[0]), float(arcs.arc(hull, offset, angle)[0]))
 

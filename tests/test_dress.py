@@ -35,18 +35,16 @@ def mean_body(shared_data):
     return str(shared_data / "garmentcode" / "mean_all.obj")
 
 
-TROUSERS = "the hem reaches the soles, and its leg seams stay open around the feet"
 CONVERGENCE = "seam gap p95 3-5 mm: the Jacobi XPBD solver leaves the seams under load a little open"
 TOO_SMALL = "sized for GarmentCode's mean body, too small for XL: the seams take the strain"
 KNOWN = {
-    ("trousers", "mannequin:S"): TROUSERS, ("trousers", "mannequin:M"): TROUSERS,
-    ("trousers", "mannequin:XL"): TROUSERS, ("trousers", "mean_all"): TROUSERS,
     ("skirt", "mannequin:S"): "its waist (0.87 m) slides over the S hips (0.92 m): the cloth stretches too much",
     ("dress", "mannequin:XL"): TOO_SMALL, ("shirt", "mannequin:XL"): TOO_SMALL, ("skirt", "mannequin:XL"): TOO_SMALL,
+    ("trousers", "mannequin:XL"): TOO_SMALL,
     ("dress", "mean_all"): CONVERGENCE, ("shirt", "mean_all"): CONVERGENCE,
     ("jacket", "mean_all"): "2 edges through the body",
     ("dress_pencil", "mean_all"): CONVERGENCE,
-    ("js_mean_all", "mean_all"): "the drape turns NaN",
+    ("js_mean_all", "mean_all"): "the back torso halves are pre-positioned off-centre: the centre back seams stay open",
     ("shirt_mean", "mean_all"): "pre-positioned off-centre from its derived anchors: a shoulder seam stays open",
 }
 """Cases that do not meet the criteria yet, and why (see the report of the dressing issue)."""

@@ -61,7 +61,10 @@ def test_anchor_lands_on_the_projected_feature_point(bodies):
     panel = gf.panels["left_front"]
     corner = placed.panel_positions("left_front")[np.argmin(np.linalg.norm(
         placed.mesh.panels["left_front"].vertices2d - panel.anchor.position, axis=1))]
-    target = hulls["leftLeg"].project(body.feature_points["waistToHipPointLeft"][None])[0]
+    point = body.feature_points["waistToHipPointLeft"]
+    t, angle, _ = hulls["leftLeg"].to_cylindrical(point[None])
+    assert t[0] > hulls["leftLeg"].length  # above the leg hull: the anchor keeps the point's height
+    target = hulls["leftLeg"].surface_point(t, angle)[0]
     assert np.linalg.norm(corner - target) < 0.04  # 2 cm clearance plus the push out of the body
 
 

@@ -48,9 +48,17 @@ def bending_stencils(triangles: np.ndarray) -> np.ndarray:
                             half[pairs[:, 0], 2], half[pairs[:, 1], 2]]).astype(np.int32)
 
 
-def _bending_weights(rest: np.ndarray, stencils: np.ndarray) -> np.ndarray:
+MIN_BEND_ANGLE = 5.0
+"""Degrees: a bending stencil with a rest angle under this (or over 180 minus this) at an end of its
+edge is left out. Such slivers (an outline edge far shorter than the mesh's, kept as the file has it)
+have cotangent weights that blow up and, with the sliver's tiny mass, make the constraint rigid, so
+that the Jacobi sweeps overshoot and diverge; the sliver's edges still hold it."""
+
+
+def _bending_weights(rest: np.ndarray, stencils: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Isometric bending (Bergou et al. 2006): ``C = sqrt(3/(A0+A1)) * sum_j K_j x_j`` is the
-    edge's mean-curvature vector, zero on the flat rest shape. Returns the (b, 4) coefficients."""
+    edge's mean-curvature vector, zero on the flat rest shape. Returns the kept (b, 4) stencils (see
+    ``MIN_BEND_ANGLE``) and their (b, 4) coefficients."""
     x0, x1, x2, x3 = (rest[stencils[:, k]] for k in range(4))
 
     def cot(a, b):
@@ -58,9 +66,11 @@ def _bending_weights(rest: np.ndarray, stencils: np.ndarray) -> np.ndarray:
 
     e0, e1, e2, e3, e4 = x1 - x0, x2 - x0, x3 - x0, x2 - x1, x3 - x1
     c01, c02, c03, c04 = cot(e0, e1), cot(e0, e2), cot(-e0, e3), cot(-e0, e4)
+    limit = 1.0 / np.tan(np.radians(MIN_BEND_ANGLE))
+    keep = np.abs(np.column_stack([c01, c02, c03, c04])).max(axis=1) <= limit
     k = np.column_stack([c03 + c04, c01 + c02, -c01 - c03, -c02 - c04])
     area = 0.5 * (np.linalg.norm(np.cross(e0, e1), axis=1) + np.linalg.norm(np.cross(e0, e2), axis=1))
-    return k * np.sqrt(3.0 / np.maximum(area, 1e-12))[:, None]
+    return stencils[keep], (k * np.sqrt(3.0 / np.maximum(area, 1e-12))[:, None])[keep]
 
 
 class ClothModel:
@@ -100,8 +110,7 @@ class ClothModel:
         edges = np.unique(np.sort(np.concatenate(
             [self.triangles[:, [0, 1]], self.triangles[:, [1, 2]], self.triangles[:, [2, 0]]]), axis=1), axis=0)
         self.edges = edges.astype(np.int32)
-        stencils = bending_stencils(self.triangles)
-        coef = _bending_weights(rest, stencils)
+        stencils, coef = _bending_weights(rest, bending_stencils(self.triangles))
 
         area = 0.5 * np.linalg.norm(np.cross(rest[self.triangles[:, 1]] - rest[self.triangles[:, 0]],
                                              rest[self.triangles[:, 2]] - rest[self.triangles[:, 0]]), axis=1)
