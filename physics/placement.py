@@ -201,6 +201,13 @@ def push_out(points: np.ndarray, sdf: SDF, margin: float) -> None:
         points[close] += (margin - d[close] + 1e-4)[:, None] * sdf.gradient(points[close])
 
 
+def outer_sense(panel: Panel, hull: SegmentHull) -> float:
+    """+1 if the +z side of ``panel`` faces away from the axis of ``hull`` in its GarmentCode
+    placement, else -1 (the pattern is seen from inside, as GarmentCode places back patterns)."""
+    rel = panel.to_world(panel.vertices.mean(axis=0)[None])[0] - hull.origin
+    return 1.0 if euler_xyz(panel.rotation)[:, 2] @ (rel - (rel @ hull.axis) * hull.axis) >= 0 else -1.0
+
+
 def _ids(mesh: GarmentMesh, panel: str) -> slice:
     start = mesh.offsets[panel]
     return slice(start, start + len(mesh.panels[panel].vertices2d))
@@ -247,14 +254,12 @@ def _fit(panel: Panel, uv: np.ndarray, partners: np.ndarray, hulls: dict[str, Se
     """The wrap of ``panel`` that brings its seam points ``uv`` (k, 2) closest to ``partners``
     (k, 3), preferring ``partner_hulls`` (see ``place_garment``)."""
     rotation = euler_xyz(panel.rotation)
-    centre = panel.to_world(panel.vertices.mean(axis=0)[None])[0]
     outline = panel.outline()
     fits = []
     for hull in hulls.values():
         up = (rotation.T @ hull.axis)[:2]
         up = up / np.linalg.norm(up) if np.linalg.norm(up) > 1e-6 else np.array([0.0, 1.0])
-        rel = centre - hull.origin
-        sense = 1.0 if rotation[:, 2] @ (rel - (rel @ hull.axis) * hull.axis) >= 0 else -1.0
+        sense = outer_sense(panel, hull)
         across = np.array([up[1], -up[0]])
         t, angle, _ = hull.to_cylindrical(partners)
         length = arcs.table(hull, offset)[1][-1]

@@ -44,8 +44,8 @@ KNOWN = {
     ("dress", "mean_all"): CONVERGENCE, ("shirt", "mean_all"): CONVERGENCE,
     ("jacket", "mean_all"): "2 edges through the body",
     ("dress_pencil", "mean_all"): CONVERGENCE,
-    ("js_mean_all", "mean_all"): "the back torso halves are pre-positioned off-centre: the centre back seams stay open",
-    ("shirt_mean", "mean_all"): "pre-positioned off-centre from its derived anchors: a shoulder seam stays open",
+    ("js_mean_all", "mean_all"): "seam gap p95 ~5 mm: the seams of its trousers stay open longest",
+    ("shirt_mean", "mean_all"): CONVERGENCE,
 }
 """Cases that do not meet the criteria yet, and why (see the report of the dressing issue)."""
 
