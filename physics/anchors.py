@@ -5,8 +5,8 @@ GarmentCode files carry no anchors but place each panel around the GarmentCode m
 hull's Table-1 feature points, among the patterns whose +z side faces away from the hull axis (an
 anchored pattern is wrapped with +z out; GarmentCode places back patterns seen from the inside) and
 among those that face the point (+z within 60 degrees of the point's direction from the axis), gets
-that point as its anchor: the point projected onto the panel plane, in the panel's 2D frame (metres), and the
-hull axis in that frame as the up-vector.
+that point as its anchor: the point projected onto the panel plane, in the panel's 2D frame
+(metres), and the hull axis in that frame as the up-vector.
 """
 
 from __future__ import annotations
@@ -28,8 +28,9 @@ def derive_anchors(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
                    lying: dict[str, str]) -> dict[str, Anchor]:
     """Panel -> anchor, one per hull in ``lying`` (panel -> hull it lies on; other values such as
     ``head`` are ignored). The chosen (panel, feature point) pair is, among outward patterns and
-    then facing pairs if any, the one with the smallest 3D distance from the point to the placed panel: its distance to the
-    panel plane combined with how far its projection falls outside the outline."""
+    then facing pairs if any, the one with the smallest 3D distance from the point to the placed
+    panel: its distance to the panel plane combined with how far its projection falls outside the
+    outline."""
     anchors = {}
     for hull in sorted(set(lying.values()) & set(FEATURE_POINTS_ON_SEGMENT)):
         axis, origin = hulls[hull].axis, hulls[hull].origin

@@ -14,7 +14,6 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-import numpy as np
 import taichi as ti
 from tqdm import tqdm
 
