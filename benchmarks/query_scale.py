@@ -2,11 +2,11 @@
 
 Collections are copies of templates: the bundled library garments and outfits and the 200 shared
 GarmentCode samples, imported with geometry (``isLyingOn``), classified by HermiT and ordered once
-(``seamantic.pipeline.import_with_geometry``, ``reasoning.classify``, ``reasoning.order``). Each copy's
-asserted quads are what the importer writes for the template under a new source
-(``kb.extract.garment_file_quads`` / ``outfit_quads``), less what no library query reads (``DROPPED``:
-edge geometry, edge types and labels, ``owl:NamedIndividual``, anchor coordinates, sewing pairs);
-its geometry, inferred and order quads are the template's, renamed to the copy. The summary graph is
+(``seamantic.pipeline.import_with_geometry``, ``reasoning.classify``, ``reasoning.order``). A template
+is what the importer writes for the file (``kb.extract.garment_file_quads`` / ``outfit_quads``), less
+what no library query reads (``DROPPED``: edge geometry, edge types and labels, ``owl:NamedIndividual``,
+anchor coordinates, sewing pairs), with its geometry, inferred and order quads; a copy is the
+template's N-Quads with its IRIs renamed to a new source. The summary graph is
 then computed over the whole collection (``reasoning.summary.summarise``) and timed apart.
 
     python benchmarks/query_scale.py [--sizes 1000,10000,100000] [--other-engines-upto 10000]
@@ -58,23 +58,20 @@ def _kept(q: ox.Quad) -> bool:
 
 @dataclasses.dataclass
 class Template:
-    """A garment file or an outfit: how to write a copy's asserted quads, and the template's derived
-    quads (N-Quads text) with the IRI prefixes to rename."""
+    """A garment file or an outfit: its N-Quads (asserted, less ``DROPPED``, then its derived quads)
+    and the IRI prefixes to rename in a copy (``{}`` stands for the source)."""
 
     source: str
     garments: int
-    asserted: object
-    derived: str
+    text: str
     prefixes: tuple[str, ...]
 
     def copy(self, k: int) -> bytes:
-        """N-Quads of copy ``k`` (source ``<source>-c<k>``)."""
-        new = f"{self.source}-c{k}"
-        text = ox.serialize([q for q in self.asserted(new) if _kept(q)], format=ox.RdfFormat.N_QUADS).decode()
-        derived = self.derived
+        """N-Quads of copy ``k``: the template's IRIs under the source ``<source>-c<k>``."""
+        text, new = self.text, f"{self.source}-c{k}"
         for prefix in self.prefixes:
-            derived = derived.replace(prefix.format(self.source), prefix.format(new))
-        return (text + derived).encode()
+            text = text.replace(prefix.format(self.source), prefix.format(new))
+        return text.encode()
 
 
 def templates() -> tuple[list[Template], float]:
@@ -96,20 +93,14 @@ def templates() -> tuple[list[Template], float]:
     out = []
     for path in [*library_garments().values(), *samples]:
         gf = load_garment_file(path)
-        out.append(Template(gf.source, len(gf.garments),
-                            lambda s, gf=gf: garment_file_quads(dataclasses.replace(gf, source=s)),
-                            _nquads(derived.get(gf.source, [])), (f"{ID}{{}}/",)))
+        text = _nquads([q for q in garment_file_quads(gf) if _kept(q)] + derived.get(gf.source, []))
+        out.append(Template(gf.source, len(gf.garments), text, (f"{ID}{{}}/",)))
     for path in library_outfits().values():
         o = load_outfit_file(path)
-        out.append(Template(o.name, len(o.garments), lambda s, o=o: outfit_quads(_renamed(o, s)),
-                            _nquads(derived.get(o.name, [])),
-                            (f"{ID}{{}}/", f"{ID}outfit/{{}}/", f"{ID}outfit/{{}}>")))
+        text = _nquads([q for q in outfit_quads(o) if _kept(q)] + derived.get(o.name, []))
+        out.append(Template(o.name, len(o.garments), text,
+                            (f"{ID}{{}}/", f"{ID}outfit/{{}}/", f"{ID}outfit/{{}}>", '"{}"')))
     return out, time.perf_counter() - start
-
-
-def _renamed(o, name: str):
-    garments = {k: dataclasses.replace(gf, source=name) for k, gf in o.garments.items()}
-    return dataclasses.replace(o, name=name, garments=garments)
 
 
 def _nquads(quads: list[ox.Quad]) -> str:

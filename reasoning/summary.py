@@ -11,11 +11,15 @@ Vocabulary (prefix ``g:``):
 - ``g:lacksAnchorOn`` (Garment → bsh): a covered hull that no pattern's anchor has as ``anchorSegment``;
 - ``g:garmentCount`` (class → xsd:integer): garments of each ``g:`` garment class, asserted or inferred;
 - a ``g:HullCoverage`` node ``<garment>/coverage/<hull>`` per covered hull: ``g:coverageOf`` the
-  garment, ``g:coverageHull`` the hull, ``g:coveragePatterns`` how many of its patterns lie there.
+  garment, ``g:coverageHull`` the hull, ``g:coveragePatterns`` how many of its patterns lie there;
+- ``g:classSet`` (Garment → ``g:ClassSet``): one node per distinct set of ``rdf:type`` objects
+  (asserted or inferred, over all graphs), ``graph/summary/classes/<digest>``, with a
+  ``g:setClass`` per member, so that comparing two garments' classes joins two small sets.
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections import Counter, defaultdict
 
 import pyoxigraph as ox
@@ -42,7 +46,7 @@ def summary_triples(store: GarmentStore) -> list[ox.Triple]:
         parts[q.object].add(q.subject)
     lying, anchors = _objects(store, "isLyingOn"), _objects(store, "hasAnchor")
     segments = _objects(store, "anchorSegment")
-    triples, counts = [], Counter()
+    triples, counts, sets = [], Counter(), {}
     for garment in garments:
         patterns = parts.get(garment, set())
         on_hull = Counter(h for p in patterns for h in lying.get(p, ()))
@@ -57,10 +61,17 @@ def summary_triples(store: GarmentStore) -> list[ox.Triple]:
         triples += [ox.Triple(garment, g("lacksAnchorOn"), h) for h in hulls - anchored]
         profile = " ".join(sorted(h.value[len(GARMENT):] for h in hulls))
         triples.append(ox.Triple(garment, g("hullProfile"), ox.Literal(profile)))
-        classes = {q.object for q in store.store.quads_for_pattern(garment, TYPE, None, None)}
+        classes = frozenset(q.object for q in store.store.quads_for_pattern(garment, TYPE, None, None))
         counts.update(c for c in classes if c.value.startswith(GARMENT) and c != g("Garment"))
+        triples.append(ox.Triple(garment, g("classSet"), sets.get(classes) or sets.setdefault(classes, _class_set(classes))))
     triples += [ox.Triple(c, g("garmentCount"), ox.Literal(n)) for c, n in counts.items()]
+    triples += [ox.Triple(node, g("setClass"), c) for classes, node in sets.items() for c in classes]
     return triples
+
+
+def _class_set(classes: frozenset) -> ox.NamedNode:
+    digest = hashlib.sha1(" ".join(sorted(c.value for c in classes)).encode()).hexdigest()[:16]
+    return ox.NamedNode(f"{Graphs.SUMMARY.value}/classes/{digest}")
 
 
 def summarise(store: GarmentStore) -> int:

@@ -104,7 +104,7 @@ def test_pattern_counts_seams_sources_anchors(store):
 
 def test_similar_garments_ranked_by_shared_relations(store):
     similar = rows(run_query(store, "similar-garments", {"garment": "id:layered/shirt"}))
-    assert sorted((r[1].split("/id/")[1], int(r[2])) for r in similar) == [("catalog/polo", 3), ("catalog/tee", 2)]
+    assert [(r[1].split("/id/")[1], int(r[2])) for r in similar] == [("catalog/polo", 3), ("catalog/tee", 2)]
 
 
 @pytest.mark.parametrize("params, message", [

@@ -1,8 +1,8 @@
 """Signature-batched classification equals one monolithic HermiT run over the same ABox.
 
-On 150 garments the monolithic run is made in the test. On 500 it takes about 560 s here (HermiT's
-time over the closed modules grows with about the third power of the collection: 150 garments 11 s,
-300 garments 85 s), so its result is recorded in ``reference/monolithic_hermit_500.json`` with the
+On 150 garments the monolithic run is made in the test. On 500 it takes 10 to 20 minutes here
+(HermiT's time over the closed modules grows with about the third power of the collection: 150
+garments 11 s, 300 garments 85 s), so its result is recorded in ``reference/monolithic_hermit_500.json`` with the
 digest of the TBox it ran on; ``SEAMANTIC_SLOW=1`` makes the run live, and
 ``python tests/test_scale.py`` records it again after a TBox change.
 """
@@ -81,7 +81,7 @@ def test_signature_batches_match_the_recorded_monolithic_hermit_run_on_500():
     assert _classes(fast) == {k: reference[k] for k in ("garments", "patterns")}
 
 
-@pytest.mark.skipif(not os.environ.get("SEAMANTIC_SLOW"), reason="about 10 minutes: set SEAMANTIC_SLOW=1")
+@pytest.mark.skipif(not os.environ.get("SEAMANTIC_SLOW"), reason="10 to 20 minutes: set SEAMANTIC_SLOW=1")
 def test_signature_batches_match_a_live_monolithic_hermit_run_on_500():
     fast = classify(varied_store(500), "hermit")
     assert _classes(fast) == {k: v for k, v in record_reference().items() if k in ("garments", "patterns")}
