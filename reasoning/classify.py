@@ -52,8 +52,8 @@ def classify(store: GarmentStore, reasoner: str = "hermit", executor: Executor |
              modules: str = "signature", property_values: bool = True) -> ClassificationReport:
     """Classify every garment and pattern in ``store``; replace ``graph/inferred`` with the result.
 
-    ``reasoner``: "hermit" or "pellet". ``executor`` runs the reasoner chunks (default: a thread
-    for one chunk, else a process pool). ``modules``: "signature" (one reasoning per distinct
+    ``reasoner``: "hermit" or "pellet". ``executor`` runs the reasoner chunks (default: this
+    process for one chunk, else a process pool). ``modules``: "signature" (one reasoning per distinct
     signature) or "whole" (one monolithic run; with ``property_values`` it also infers isSewedWith,
     else isSewedWith comes from the seams as in the fast path). Raises :class:`InconsistentError`
     (``graph/inferred`` is then left empty) or :class:`reasoning.owl.ReasonerError`.
