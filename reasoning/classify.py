@@ -102,9 +102,9 @@ def _classify(store: GarmentStore, reasoner: str, executor: Executor | None, mod
 
 
 class InferredWriter:
-    """Replaces ``graph/inferred`` by Turtle statements generated and loaded on a thread (pyoxigraph
-    releases the GIL while it loads, so reading, reasoning and the report go on meanwhile). On an
-    exception the graph is removed, so no partial result stays."""
+    """Replaces ``graph/inferred`` by Turtle chunks loaded on a thread (pyoxigraph releases the GIL
+    while it loads, so reading, reasoning and the report go on meanwhile). On an exception the graph
+    is removed, so no partial result stays."""
 
     def __init__(self, store: GarmentStore) -> None:
         self.store = store
@@ -120,18 +120,19 @@ class InferredWriter:
         return self
 
     def write(self, statements: Iterable[str]) -> None:
-        """Queue Turtle statements (each ending in a newline); returns at once."""
-        if self._error is not None:
-            raise self._error
-        self._pending.put(statements)
+        """Queue Turtle statements (each ending in a newline) in chunks; the text is made here, so
+        that the loading thread never waits for the GIL."""
+        for data in _batches(statements):
+            if self._error is not None:
+                raise self._error
+            self._pending.put(data)
 
     def _load(self) -> None:
-        while (statements := self._pending.get()) is not None:
+        while (data := self._pending.get()) is not None:
+            if self._cancelled.is_set():
+                continue
             try:
-                for data in _batches(statements):
-                    if self._cancelled.is_set():
-                        break
-                    self.store.store.load(data, format=ox.RdfFormat.TURTLE, to_graph=Graphs.INFERRED, lenient=True)
+                self.store.store.load(data, format=ox.RdfFormat.TURTLE, to_graph=Graphs.INFERRED, lenient=True)
             except Exception as exc:  # re-raised on the main thread
                 self._error = exc
                 self._cancelled.set()
