@@ -22,10 +22,13 @@ import numpy as np
 import taichi as ti
 
 from kb.errors import InputError
+from kb.outfit import Outfit
+from kb.pattern import GarmentFile
 from physics.body import Body, body_from_spec
 from physics.cloth import ClothModel, ClothSolver, ClothState, init
 from physics.cloth import material as cloth_material
 from physics.export import PALETTE, export_garments
+from physics.grading import grade_factors, grade_garment
 from physics.hull import SegmentHull, segment_hulls
 from physics.intersections import cloth_intersections, layer_violation_pct
 from physics.layering import SemanticLayering
@@ -33,7 +36,7 @@ from physics.metrics import edges_through_body, has_nan, kinetic_energy, penetra
 from physics.placement import PlacedGarment, place_outfit
 from physics.render import BODY_COLOUR, render_views
 from physics.sdf import SDF
-from seamantic.pipeline import DRESS_BODY, Layers, load_outfit, outfit_layers, with_anchors
+from seamantic.pipeline import DEFAULT_BODY, DRESS_BODY, Layers, load_outfit, lying_on, outfit_layers, with_anchors
 
 GRAVITY = (0.0, -9.81, 0.0)
 """m/s², switched on once the seams are sewn."""
@@ -53,7 +56,9 @@ class DressResult:
     """A drape: how the run ended (``steps``, ``stopped_by``, simulated ``seconds``, ``wall_s``),
     the final quality (penetrating vertices %, seam gap p95 in mm, NaN, cloth edges through the
     body, and the values of the extra metrics in ``extra``), the ``frames`` (one dict per recorded
-    step), the final ``positions`` (n, 3, metres) and ``layers`` per garment, and the files written."""
+    step), the final ``positions`` (n, 3, metres) and ``layers`` per garment, the ``grade`` factors
+    the patterns were scaled by (``length``, and ``girth`` per ``garment/pattern``; None when not
+    graded), and the files written."""
 
     outfit: str
     body: str
@@ -69,12 +74,13 @@ class DressResult:
     frames: list[dict]
     positions: dict[str, np.ndarray]
     layers: dict[str, np.ndarray]
+    grade: dict | None = None
     files: list[Path] = field(default_factory=list)
 
     def summary(self) -> dict:
         """The final numbers, as ``seamantic dress --json`` prints them."""
         keys = ("outfit", "body", "steps", "stopped_by", "seconds", "wall_s", "penetrating_vertices_pct",
-                "seam_gap_p95_mm", "nan", "edges_through_body")
+                "seam_gap_p95_mm", "nan", "edges_through_body", "grade")
         return {**{k: getattr(self, k) for k in keys}, **self.extra,
                 "files": [str(p) for p in self.files]}
 
@@ -133,17 +139,36 @@ class _Cloth:
         return np.array([layers.get(p, 0) for p in self.patterns], dtype=np.int32)
 
 
+def dressed_garments(outfit: Outfit, spec: str, grade: bool = True) -> tuple[dict[str, GarmentFile], dict | None]:
+    """The outfit's garments as ``dress`` meshes them on the body ``spec``: with anchors (see
+    ``with_anchors``) and, with ``grade``, graded from GarmentCode's mean body (``DEFAULT_BODY``) to
+    it, each pattern for the hull it lies on there (``physics.grading``); and the grade factors
+    (``length``, ``girth`` per ``garment/pattern``; None without ``grade``)."""
+    garments = {name: with_anchors(gf) for name, gf in outfit.garments.items()}
+    if not grade:
+        return garments, None
+    person, hulls, _ = body_scene(spec)
+    factors = grade_factors(person, body_from_spec(DEFAULT_BODY))
+    graded: dict = {"length": factors.length, "girth": {}}
+    for name, gf in garments.items():
+        garments[name], girth = grade_garment(gf, factors, lying_on(gf), hulls)
+        graded["girth"].update({f"{name}/{panel}": f for panel, f in girth.items()})
+    return garments, graded
+
+
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
           semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
           substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = 4,
           metrics: Sequence[Metric] = (layering_metrics,),
-          metrics_every: int = 1) -> DressResult:
+          metrics_every: int = 1, grade: bool = True) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
 
     The body is ``body`` (``mannequin:S|M|XL|mean|mean_apart`` or an .obj file), else the outfit's,
-    else ``mannequin:M``. Garments are meshed at ``edge_length`` metres, pre-positioned with the
-    reasoner's pattern layers and simulated with ``substeps`` × ``iterations`` per step of 1/60 s;
+    else ``mannequin:M``. With ``grade`` the patterns, drafted for GarmentCode's mean body, are first
+    graded to the body (``dressed_garments``). Garments are meshed at ``edge_length`` metres,
+    pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
+    per step of 1/60 s;
     ``semantic`` adds the semantic layering pass. An outfit's ``switch`` recomputes the layers for
     its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
     recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
@@ -160,7 +185,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     spec = body or outfit.body or DRESS_BODY
     init(arch)
     person, hulls, sdf = body_scene(spec)
-    garments = {name: with_anchors(gf) for name, gf in outfit.garments.items()}
+    garments, graded = dressed_garments(outfit, spec, grade)
     layers = outfit_layers(outfit)
     placed = place_outfit(garments, person, hulls, layers, edge_length=edge_length, sdf=sdf)
     cloth = _Cloth.of(placed)
@@ -209,7 +234,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         -1 if bad else edges_through_body(x, model.edges, sdf, person.mesh),
         {k: v for k, v in final.items() if k not in _BASE}, frames,
         {name: x[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
-        {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)})
+        {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
+        graded)
     if out is not None:
         result.files = _write(Path(out), result, model, x, cloth.names, person)
     return result

@@ -19,8 +19,9 @@ from scipy.spatial import cKDTree
 from kb.errors import InputError
 from physics.meshing import GarmentMesh, mesh_garment
 from physics.render import contact_sheet
-from seamantic.dress import DressResult, body_scene, load_outfit
+from seamantic.dress import DressResult, body_scene, dressed_garments, load_outfit
 from seamantic.dress import dress as dress_outfit
+from seamantic.pipeline import DRESS_BODY
 
 SCENARIOS: dict[str, str] = {
     "fig4": "Fig. 4: the shirt dressed after the trousers, over them",
@@ -65,8 +66,9 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
 
 def garment_mesh(scenario: str, garment: str, edge_length: float) -> GarmentMesh:
     """A scenario garment's cloth mesh as ``dress`` meshes it: its faces and each vertex's panel
-    follow the order of ``DressResult.positions[garment]``."""
-    return mesh_garment(load_outfit(scenario).garments[garment], edge_length)
+    follow the order of ``DressResult.positions[garment]`` (graded to the scenario's body)."""
+    outfit = load_outfit(scenario)
+    return mesh_garment(dressed_garments(outfit, outfit.body or DRESS_BODY)[0][garment], edge_length)
 
 
 @dataclass

@@ -35,17 +35,9 @@ def mean_body(shared_data):
     return str(shared_data / "garmentcode" / "mean_all.obj")
 
 
-CONVERGENCE = "seam gap p95 3-5 mm: the Jacobi XPBD solver leaves the seams under load a little open"
-TOO_SMALL = "sized for GarmentCode's mean body, too small for XL: the seams take the strain"
 KNOWN = {
-    ("skirt", "mannequin:S"): "its waist (0.87 m) slides over the S hips (0.92 m): the cloth stretches too much",
-    ("dress", "mannequin:XL"): TOO_SMALL, ("shirt", "mannequin:XL"): TOO_SMALL, ("skirt", "mannequin:XL"): TOO_SMALL,
-    ("trousers", "mannequin:XL"): TOO_SMALL,
-    ("dress", "mean_all"): CONVERGENCE, ("shirt", "mean_all"): CONVERGENCE,
-    ("jacket", "mean_all"): "2 edges through the body",
-    ("dress_pencil", "mean_all"): CONVERGENCE,
-    ("js_mean_all", "mean_all"): "seam gap p95 ~5 mm: the seams of its trousers stay open longest",
-    ("shirt_mean", "mean_all"): CONVERGENCE,
+    ("js_mean_all", "mean_all"): "5-19 edges through the body at the right armpit: the jumpsuit wedges into "
+                                 "the crease, its edges there stretched to 6-11 cm across it",
 }
 """Cases that do not meet the criteria yet, and why (see the report of the dressing issue)."""
 

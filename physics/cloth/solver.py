@@ -4,8 +4,11 @@ Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps ove
 constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
 ``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
 the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
-found through the spatial hash (built once per substep); then the ``post_collision_passes`` (the
-hook for the semantic layering); then Coulomb friction against the body and the velocity update. Units: metres, seconds, kilograms.
+found through the spatial hash (the vertices binned anew for each pass); then the edges' midpoints
+kept out of the body (an edge across a concave part, its ends outside); then the seams projected once
+more on their own, without mass splitting, so that a seam under load holds; then the
+``post_collision_passes`` (the hook for the semantic layering); then Coulomb friction against the body
+and the velocity update. Units: metres, seconds, kilograms.
 """
 
 
@@ -28,6 +31,11 @@ I2 = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
 I4 = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
 F4 = ti.types.ndarray(dtype=ti.math.vec4, ndim=1)
 GRID = ti.types.ndarray(dtype=ti.f32, ndim=3)
+
+EDGE_CLEARANCE = 0.25
+"""Fraction of the cloth thickness that an edge's midpoint keeps from the body. It stays under the
+thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dress.thickness``), so
+that a taut edge on a convex part, a waistband round the hips, is left alone."""
 
 
 @ti.func
@@ -125,6 +133,49 @@ def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.
 
 
 @ti.kernel
+def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRID, origin: ti.math.vec3,
+                   inv_h: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
+    """Cloth edges (the first ``n_edges`` distance constraints) whose midpoint is within ``clearance``
+    (m) of the body, as where an edge spans a concave part with its ends outside: the midpoint is
+    pushed out to ``clearance`` along the SDF gradient, the ends sharing the push by inverse mass."""
+    for i in range(x.shape[0]):
+        dp[i] = ti.math.vec3(0.0)
+        hits[i] = 0.0
+    for e in range(n_edges):
+        ab = dist_idx[e]
+        s = body_distance(grid, origin, inv_h, 0.5 * (x[ab[0]] + x[ab[1]]))
+        gn = s.xyz.norm()
+        wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
+        if s.w < clearance and gn > 1e-9 and wa + wb > 0.0:
+            push = (clearance - s.w) / (gn * (wa + wb)) * 2.0 * s.xyz
+            ti.atomic_add(dp[ab[0]], wa * push)
+            ti.atomic_add(dp[ab[1]], wb * push)
+            ti.atomic_add(hits[ab[0]], 1.0)
+            ti.atomic_add(hits[ab[1]], 1.0)
+
+
+@ti.kernel
+def _sew(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32, n_dist: ti.i32, seam_scale: ti.f32,
+         dp: V3, hits: F1):
+    """The seam constraints (``first``..``n_dist``) projected once more, each on its own (no mass
+    splitting with the cloth edges), so that a seam under load holds its (ramped) rest length."""
+    for i in range(x.shape[0]):
+        dp[i] = ti.math.vec3(0.0)
+        hits[i] = 0.0
+    for c in range(first, n_dist):
+        ab = dist_idx[c]
+        d = x[ab[0]] - x[ab[1]]
+        length = d.norm()
+        wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
+        if length > 1e-9 and wa + wb > 0.0:
+            corr = (length - dist_rest[c] * seam_scale) / (length * (wa + wb)) * d
+            ti.atomic_add(dp[ab[0]], -wa * corr)
+            ti.atomic_add(dp[ab[1]], wb * corr)
+            ti.atomic_add(hits[ab[0]], 1.0)
+            ti.atomic_add(hits[ab[1]], 1.0)
+
+
+@ti.kernel
 def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ti.math.vec3, inv_h: ti.f32,
             friction: ti.f32, dt: ti.f32, motion: ti.f32) -> ti.i32:
     moving = 0
@@ -187,6 +238,8 @@ class ClothSolver:
         self.lam_d, self.imp_d = ti.ndarray(ti.f32, n_dist), ti.Vector.ndarray(3, ti.f32, n_dist)
         self.lam_b, self.imp_b = ti.Vector.ndarray(3, ti.f32, n_bend), ti.Vector.ndarray(3, ti.f32, n_bend)
         self.push = ti.ndarray(ti.f32, model.n)
+        self.n_seam = len(model.seam_pairs)
+        self.dp, self.hits = ti.Vector.ndarray(3, ti.f32, model.n), ti.ndarray(ti.f32, model.n)
         self.moving = model.n
 
     def seam_scale(self) -> float:
@@ -202,8 +255,6 @@ class ClothSolver:
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
                      self.gravity, h, m.material.damping)
             scale = self.seam_scale()
-            if self.hash is not None:
-                self.hash.build(state.x)
             for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
                          m.dist_idx, m.dist_rest, m.dist_alpha, m.dist_seam, m.dist_wsum, m.n_dist,
@@ -216,6 +267,14 @@ class ClothSolver:
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0)
                     apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
                                     m.sdf_origin, inv_h, m.thickness)
+            _edge_contacts(state.x, m.inv_mass, m.dist_idx, m.n_dist - self.n_seam, m.sdf_values, m.sdf_origin,
+                           inv_h, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
+            apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
+            if self.n_seam:
+                _sew(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist, scale,
+                     self.dp, self.hits)
+                apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h,
+                                  m.thickness)
             for post in self.post_collision_passes:
                 post(self, state)
             self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,

@@ -26,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="step limit, 1/60 s each (default: %(default)s)")
     parser.add_argument("--no-semantic", dest="semantic", action="store_false",
                         help="drape without the semantic layering pass")
+    parser.add_argument("--no-grade", dest="grade", action="store_false",
+                        help="dress the patterns as drafted (for GarmentCode's mean body), not graded to the body")
     parser.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend (default: cpu)")
 
 
@@ -34,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
     result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
-                   max_steps=args.max_steps, semantic=args.semantic, arch=args.arch)
+                   max_steps=args.max_steps, semantic=args.semantic, arch=args.arch,
+                   grade=args.grade)
     summary = result.summary()
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -44,5 +47,8 @@ def run(args: argparse.Namespace) -> int:
     for key in ("penetrating_vertices_pct", "seam_gap_p95_mm", "nan", "edges_through_body", *result.extra):
         value = summary[key]
         print(f"  {key:<26} {value:.3f}" if isinstance(value, float) else f"  {key:<26} {value}")
+    if result.grade is not None:
+        girth = ", ".join(f"{pattern} {f:.3f}" for pattern, f in result.grade["girth"].items())
+        print(f"graded: length {result.grade['length']:.3f}, girth {girth}")
     print(f"wrote {len(result.files)} files to {out}")
     return 0
