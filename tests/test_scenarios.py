@@ -40,11 +40,11 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig5": "about 8 triangle pairs of shirt and trousers still cross where the trousers' waistband "
-            "squeezes the shirt against the hips: two cloth thicknesses (5.6 mm each at 3 cm) do not fit",
-    "fig6": "three layers: about 18 crossing pairs and 0.6 % violation left where the collar turns over the "
-            "pullover's neckline",
-    "fig8": "after the switch, the same waistband squeeze as fig5 (about 8 crossing pairs)",
+    "fig5": "8 triangle pairs cross at the hip, all where the shirt's side seam meets the trousers' (x = "
+            "-0.17 m, z = 0): the seam lines pass edge through edge, which vertex-triangle contacts do not see",
+    "fig6": "18-35 crossing pairs and about 0.6 % violation left at the front neckline, where the collar "
+            "(layer 3) turns out through the pullover's neckline (layer 2) from the shirt front (layer 0)",
+    "fig8": "after the switch, the same side-seam crossings as fig5 (8 pairs, both sides, y = 0.94-0.99 m)",
 }
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 
