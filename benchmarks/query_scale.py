@@ -3,11 +3,12 @@
 Collections are copies of templates: the bundled library garments and outfits and the 200 shared
 GarmentCode samples, imported with geometry (``isLyingOn``), classified by HermiT and ordered once
 (``seamantic.pipeline.import_with_geometry``, ``reasoning.classify``, ``reasoning.order``). A template
-is what the importer writes for the file (``kb.extract.garment_file_quads`` / ``outfit_quads``), less
-what no library query reads (``DROPPED``: edge geometry, edge types and labels, ``owl:NamedIndividual``,
-anchor coordinates, sewing pairs), with its geometry, inferred and order quads; a copy is the
-template's N-Quads with its IRIs renamed to a new source. The summary graph is
-then computed over the whole collection (``reasoning.summary.summarise``) and timed apart.
+is what ``seamantic import --no-outline`` writes for the file (``kb.extract.garment_file_quads`` /
+``outfit_quads`` without the edges and seams, which ``garment-seams`` loads from the garment's file on
+demand, ``kb.outline``), less what no library query reads (``DROPPED``: ``owl:NamedIndividual``,
+anchor coordinates, sewing pairs, vertex counts), with its geometry, inferred and order quads; a copy
+is the template's N-Quads with its IRIs renamed to a new source. The summary graph is then computed
+over the whole collection (``reasoning.summary.summarise``) and timed apart.
 
     python benchmarks/query_scale.py [--sizes 1000,10000,100000] [--other-engines-upto 10000]
 """
@@ -25,10 +26,10 @@ from pathlib import Path
 
 import pyoxigraph as ox
 
-from kb.extract import LABEL, TYPE, garment_file_quads, outfit_quads
+from kb.extract import garment_file_quads, outfit_quads
 from kb.garmentcode import load_garment_file
 from kb.library import library_garments, library_outfits
-from kb.namespaces import ID, OWL, Graphs, g
+from kb.namespaces import ID, OWL, TYPE, Graphs, g
 from kb.outfit import load_outfit_file
 from kb.store import GarmentStore
 from queries.endpoint import prologue, with_values
@@ -41,19 +42,15 @@ from seamantic.pipeline import import_with_geometry
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "garmentcode-samples"
 TIMEOUT_S = 60.0
-DROPPED = {g(p) for p in ("startVertex", "endVertex", "curvature", "length", "vertexCount", "anchorU",
-                          "anchorV", "upU", "upV", "isDirectlySewedWith", "isSewedWith")}
-"""Predicates no library query (nor the summary) reads; with edge types, edge labels and
-owl:NamedIndividual declarations they are left out of the copies."""
-_DROPPED_TYPES = {g("Edge"), ox.NamedNode(OWL + "NamedIndividual")}
+DROPPED = {g(p) for p in ("vertexCount", "anchorU", "anchorV", "upU", "upV", "isDirectlySewedWith",
+                          "isSewedWith")}
+"""Predicates no library query (nor the summary) reads; with owl:NamedIndividual declarations they
+are left out of the copies."""
+INDIVIDUAL = ox.NamedNode(OWL + "NamedIndividual")
 
 
 def _kept(q: ox.Quad) -> bool:
-    if q.predicate in DROPPED:
-        return False
-    if q.predicate == TYPE:
-        return q.object not in _DROPPED_TYPES
-    return not (q.predicate == LABEL and "/edge/" in q.subject.value)
+    return q.predicate not in DROPPED and not (q.predicate == TYPE and q.object == INDIVIDUAL)
 
 
 @dataclasses.dataclass
@@ -93,11 +90,12 @@ def templates() -> tuple[list[Template], float]:
     out = []
     for path in [*library_garments().values(), *samples]:
         gf = load_garment_file(path)
-        text = _nquads([q for q in garment_file_quads(gf) if _kept(q)] + derived.get(gf.source, []))
+        text = _nquads([q for q in garment_file_quads(gf, outline=False) if _kept(q)]
+                       + derived.get(gf.source, []))
         out.append(Template(gf.source, len(gf.garments), text, (f"{ID}{{}}/",)))
     for path in library_outfits().values():
         o = load_outfit_file(path)
-        text = _nquads([q for q in outfit_quads(o) if _kept(q)] + derived.get(o.name, []))
+        text = _nquads([q for q in outfit_quads(o, outline=False) if _kept(q)] + derived.get(o.name, []))
         out.append(Template(o.name, len(o.garments), text,
                             (f"{ID}{{}}/", f"{ID}outfit/{{}}/", f"{ID}outfit/{{}}>", '"{}"')))
     return out, time.perf_counter() - start
@@ -241,11 +239,13 @@ def main(argv: list[str] | None = None) -> int:
             values = {p.name: params[p.name] for p in q.params if p.default is None}
             query, terms, _ = prepare(name, values, False)
             bound[name] = prologue() + with_values(query.text, terms)
+            start = time.perf_counter()
+            answer = len(run_query(store, name, values).rows)
+            first = time.perf_counter() - start
             times = _timed(lambda: run_query(store, name, values), args.repeats, 10.0)
             subs = _timed(lambda: list(store.query(query.text, terms)), args.repeats, 10.0)
-            rows.append([size, name, len(run_query(store, name, values).rows), statistics.median(times),
-                         _p95(times), _ms(subs)])
-            ok &= size < 100_000 or (rows[-1][3] <= 0.1 and rows[-1][4] <= 0.5)
+            rows.append([size, name, answer, first, statistics.median(times), _p95(times), _ms(subs)])
+            ok &= size < 100_000 or (rows[-1][4] <= 0.1 and rows[-1][5] <= 0.5)
         others = {}
         if keep:
             for engine in ("rdflib", "owlready2"):
@@ -256,14 +256,15 @@ def main(argv: list[str] | None = None) -> int:
             if row[0] == size:
                 row += [_ms(others[e][1][row[1]]) if e in others else "-" for e in ("rdflib", "owlready2")]
         store = keep = None  # free the collection before the next size
-    print("\noxigraph: the runner (params as a VALUES block first in the WHERE group; median, p95); "
-          "substitutions: the same params through pyoxigraph's substitutions (median); rdflib, owlready2: "
-          "VALUES block (median of 3); pages of 100 rows")
-    print(f"{'size':>7}  {'query':<24} {'rows':>5} {'oxigraph ms':>12} {'p95 ms':>8} {'subst. ms':>10} "
-          f"{'rdflib ms':>10} {'owlready2 ms':>12}")
-    for size, name, n, med, p95, subs_ms, rdf, owl in rows:
-        print(f"{size:>7}  {name:<24} {n:>5} {med * 1000:>12.1f} {p95 * 1000:>8.1f} {subs_ms:>10} {rdf:>10} "
-              f"{owl:>12}")
+    print("\noxigraph: the runner (params as a VALUES block first in the WHERE group; first run, then "
+          "median and p95 of the repeats; garment-seams' first run loads the garment's outline from its "
+          "file); substitutions: the same params through pyoxigraph's substitutions (median); rdflib, "
+          "owlready2: VALUES block (median of 3); pages of 100 rows")
+    print(f"{'size':>7}  {'query':<24} {'rows':>5} {'first ms':>9} {'oxigraph ms':>12} {'p95 ms':>8} "
+          f"{'subst. ms':>10} {'rdflib ms':>10} {'owlready2 ms':>12}")
+    for size, name, n, first, med, p95, subs_ms, rdf, owl in rows:
+        print(f"{size:>7}  {name:<24} {n:>5} {first * 1000:>9.1f} {med * 1000:>12.1f} {p95 * 1000:>8.1f} "
+              f"{subs_ms:>10} {rdf:>10} {owl:>12}")
     print(f"\npeak RSS {peak_rss_mib():.0f} MiB (this process and its engine workers)")
     measured = any(r[0] >= 100_000 for r in rows)
     print("100k targets (load <= 60 s, median <= 100 ms, p95 <= 500 ms):",

@@ -10,6 +10,7 @@ __all__, __getattr__ = lazy_api(__name__, {
     "load_garment_file": "kb.garmentcode", "load_outfit_file": "kb.outfit", "Outfit": "kb.outfit",
     "library_garments": "kb.library", "library_outfits": "kb.library", "resolve_outfit": "kb.library",
     "garment_file_quads": "kb.extract", "outfit_quads": "kb.extract", "pattern_iris": "kb.extract",
+    "outline_quads": "kb.outline", "ensure_outlines": "kb.outline",
     "import_paths": "kb.importer", "ImportReport": "kb.importer",
     "GarmentStore": "kb.store", "DEFAULT_STORE": "kb.store",
     "Graphs": "kb.namespaces", "GARMENT": "kb.namespaces", "g": "kb.namespaces",

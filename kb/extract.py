@@ -5,18 +5,18 @@ from __future__ import annotations
 
 from pyoxigraph import Literal, NamedNode, Quad
 
-from kb.namespaces import OWL, RDF, RDFS, Graphs, g, instance
+from kb.namespaces import LABEL, OWL, TYPE, Graphs, g, instance
 from kb.outfit import Outfit
+from kb.outline import outline_quads
 from kb.pattern import GarmentFile
 
-TYPE = NamedNode(RDF + "type")
-LABEL = NamedNode(RDFS + "label")
 INDIVIDUAL = NamedNode(OWL + "NamedIndividual")
 
 
-def garment_file_quads(gf: GarmentFile) -> list[Quad]:
-    """Garments, patterns, edges, seams and anchors of one garment file, under ``id/<source>/``."""
-    return _file_quads(gf, first_seam=0)
+def garment_file_quads(gf: GarmentFile, outline: bool = True) -> list[Quad]:
+    """Garments, patterns, anchors and ``isDirectlySewedWith`` of one garment file, under
+    ``id/<source>/``; with ``outline``, also its edges and seams (``kb.outline``)."""
+    return _file_quads(gf, outline)
 
 
 def pattern_iris(gf: GarmentFile) -> dict[str, NamedNode]:
@@ -25,13 +25,10 @@ def pattern_iris(gf: GarmentFile) -> dict[str, NamedNode]:
             for garment in gf.garments for name in garment.panels}
 
 
-def outfit_quads(outfit: Outfit) -> list[Quad]:
-    """An outfit: its garments instantiated under ``id/<outfit name>/``, ``isDressedAfter`` pairs
-    and one ``g:OrderOverride`` node per overridden pattern pair."""
-    quads, seams = [], 0
-    for gf in outfit.garments.values():
-        quads += _file_quads(gf, seams)
-        seams += len(gf.stitches)
+def outfit_quads(outfit: Outfit, outline: bool = True) -> list[Quad]:
+    """An outfit: its garments instantiated under ``id/<outfit name>/`` (with their outlines, if
+    ``outline``), ``isDressedAfter`` pairs and one ``g:OrderOverride`` node per overridden pattern pair."""
+    quads = [q for gf in outfit.garments.values() for q in _file_quads(gf, outline)]
     node = instance("outfit", outfit.name)
     add = _adder(quads)
     add(node, TYPE, g("Outfit"))
@@ -58,10 +55,10 @@ def _adder(quads: list[Quad]):
     return add
 
 
-def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
+def _file_quads(gf: GarmentFile, outline: bool) -> list[Quad]:
     quads: list[Quad] = []
     add = _adder(quads)
-    pattern_iri, edge_iri = pattern_iris(gf), {}
+    pattern_iri = pattern_iris(gf)
     for garment in gf.garments:
         node = instance(gf.source, garment.name)
         add(node, TYPE, g("Garment"))
@@ -74,23 +71,14 @@ def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
             pattern = pattern_iri[name]
             add(node, g("hasPart"), pattern)
             add(pattern, g("isPartOf"), node)
+        if outline:
+            quads += outline_quads(gf, {name: pattern_iri[name] for name in garment.panels}, node)
     for name, panel in gf.panels.items():
         pattern = pattern_iri[name]
         add(pattern, TYPE, g("ClothPattern"))
         add(pattern, TYPE, INDIVIDUAL)
         add(pattern, LABEL, Literal(name))
         add(pattern, g("vertexCount"), Literal(len(panel.vertices)))
-        for i, edge in enumerate(panel.edges):
-            e = edge_iri[name, i] = NamedNode(f"{pattern.value}/edge/{i}")
-            add(pattern, g("hasEdge"), e)
-            add(e, TYPE, g("Edge"))
-            add(e, g("edgeIndex"), Literal(i))
-            add(e, g("startVertex"), Literal(edge.start))
-            add(e, g("endVertex"), Literal(edge.end))
-            add(e, g("curvature"), Literal(edge.curvature.kind))
-            add(e, g("length"), Literal(edge.length(panel.vertices)))
-            if edge.label:
-                add(e, LABEL, Literal(edge.label))
         if panel.anchor:
             a = NamedNode(f"{pattern.value}/anchor")
             add(pattern, g("hasAnchor"), a)
@@ -103,11 +91,7 @@ def _file_quads(gf: GarmentFile, first_seam: int) -> list[Quad]:
             add(a, g("upV"), Literal(float(panel.anchor.up[1])))
             add(g(panel.anchor.feature_point), g("liesOn"), pattern)
     sewn = set()
-    for k, stitch in enumerate(gf.stitches, start=first_seam):
-        seam = instance(gf.source, "seam", str(k))
-        add(seam, TYPE, g("Seam"))
-        add(seam, g("seamSide"), edge_iri[stitch.a])
-        add(seam, g("seamSide"), edge_iri[stitch.b])
+    for stitch in gf.stitches:
         a, b = pattern_iri[stitch.a[0]], pattern_iri[stitch.b[0]]
         if a != b:
             sewn |= {(a, b), (b, a)}

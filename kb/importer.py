@@ -13,10 +13,10 @@ from pyoxigraph import NamedNode, Quad
 from tqdm import tqdm
 
 from kb.errors import InputError
-from kb.extract import TYPE, garment_file_quads, outfit_quads
+from kb.extract import garment_file_quads, outfit_quads
 from kb.garmentcode import parse_garment, read_json
 from kb.library import library_garments, library_outfits
-from kb.namespaces import ID, Graphs, g, instance
+from kb.namespaces import ID, TYPE, Graphs, g, instance
 from kb.outfit import parse_outfit
 from kb.pattern import GarmentFile
 from kb.store import GarmentStore
@@ -40,24 +40,25 @@ class ImportReport:
 
 
 def import_paths(store: GarmentStore, paths: Iterable[str | Path],
-                 enrich: Enrich | None = None) -> list[ImportReport]:
+                 enrich: Enrich | None = None, outline: bool = True) -> list[ImportReport]:
     """Import files, folders (recursive ``*.json``; other JSON files are skipped) or ``library``.
 
     All files are parsed (and enriched) first; on any error an ``InputError`` is raised and the store
     is unchanged. What an earlier import of the same sources wrote, enrichment included, is replaced.
+    Without ``outline``, edges and seams stay in the files until needed (``kb.outline``).
     """
     reports, quads, sources, outfits = [], [], {}, set()
     for path, named in tqdm(_files(paths), desc="import", unit="file", disable=None, leave=False):
         data = read_json(path)
         if "pattern" in data:
             gf = parse_garment(data, path)
-            source, new = gf.source, garment_file_quads(gf) + (enrich(gf) if enrich else [])
+            source, new = gf.source, garment_file_quads(gf, outline) + (enrich(gf) if enrich else [])
             report = ImportReport(str(path), [x.name for x in gf.garments], len(gf.panels),
                                   len(gf.stitches))
         elif isinstance(data.get("seamantic"), dict) and "outfit" in data["seamantic"]:
             outfit = parse_outfit(data, path)
             gfs = outfit.garments.values()
-            source, new = outfit.name, outfit_quads(outfit)
+            source, new = outfit.name, outfit_quads(outfit, outline)
             new += [q for gf in gfs for q in (enrich(gf) if enrich else [])]
             outfits.add(outfit.name)
             report = ImportReport(str(path), list(outfit.garments), sum(len(x.panels) for x in gfs),

@@ -17,6 +17,10 @@ OWL = "http://www.w3.org/2002/07/owl#"
 XSD = "http://www.w3.org/2001/XMLSchema#"
 
 
+TYPE = NamedNode(RDF + "type")
+LABEL = NamedNode(RDFS + "label")
+
+
 def g(local: str) -> NamedNode:
     """A term of the TBox, e.g. ``g("isLyingOn")``."""
     return NamedNode(GARMENT + local)

@@ -14,6 +14,10 @@ A query over a whole collection is paged: ``# page: 100`` in its header gives it
 which ``paged_text`` fills with the checked, non-negative integers. Pages follow the store's order,
 which is stable while the store is unchanged (sorting a whole collection would cost more than the
 query; the small answers of the other queries are sorted).
+
+A query that reads a garment's edges and seams says which IRI param names the garment: ``# outline:
+garment``. The embedded runner then loads that outline from the garment's file if the collection was
+imported without outlines (``kb.outline``).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ LIBRARY_DIR = Path(__file__).resolve().parent
 
 PARAM_TYPES = ("IRI", "xsd:string", "xsd:integer")
 
-_HEADER = re.compile(r"#\s*(name|answers|param|page)\s*([A-Za-z_][A-Za-z0-9_]*)?\s*:\s*(.*)$")
+_HEADER = re.compile(r"#\s*(name|answers|param|page|outline)\s*([A-Za-z_][A-Za-z0-9_]*)?\s*:\s*(.*)$")
 _PARAM = re.compile(r"(\S+)\s*(?:—|--|-)\s*(.*)$")
 _IRI_FORBIDDEN = re.compile(r'[\x00-\x20<>"{}|^`\\]')
 _CURIE = re.compile(r"([A-Za-z][A-Za-z0-9_-]*):(.*)$", re.S)
@@ -91,6 +95,8 @@ class Query:
     path: Path
     page: int | None = None
     """Default rows per page of a paged query; None for a query that is not paged."""
+    outline: str | None = None
+    """The IRI param naming the garment whose outline (edges, seams) the query reads, if any."""
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -126,7 +132,7 @@ def parse_query_file(path: Path) -> Query:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read the query ({exc})") from None
-    name, answers, params, page = path.stem, "", [], None
+    name, answers, params, page, outline = path.stem, "", [], None, None
     for line in text.splitlines():
         if not line.startswith("#"):
             break
@@ -138,6 +144,8 @@ def parse_query_file(path: Path) -> Query:
             name = rest.strip()
         elif key == "answers":
             answers = rest.strip()
+        elif key == "outline":
+            outline = rest.strip()
         elif key == "page":
             if not rest.strip().isdigit() or _PAGE_CLAUSE not in text:
                 raise InputError(f"{path}: bad page line {line!r} (want '# page: ROWS' and the text "
@@ -151,7 +159,9 @@ def parse_query_file(path: Path) -> Query:
                 raise InputError(f"{path}: bad param line {line!r} (want '# param NAME: "
                                  f"{'|'.join(PARAM_TYPES)} — meaning')")
             params.append(Param(pname, typed.group(1), typed.group(2).strip()))
-    return Query(name, answers, tuple(params), text, path, page)
+    if outline is not None and not any(p.name == outline and p.type == "IRI" for p in params):
+        raise InputError(f"{path}: '# outline: {outline}' must name one of its IRI params")
+    return Query(name, answers, tuple(params), text, path, page, outline)
 
 
 def library() -> dict[str, Query]:

@@ -15,6 +15,7 @@ from rdflib.plugins.sparql.parser import parseUpdate
 
 from kb.errors import InputError
 from kb.namespaces import PREFIXES, XSD
+from kb.outline import ensure_outlines
 from kb.store import GarmentStore
 from queries.binding import with_values
 from queries.library import Query, load_query
@@ -69,10 +70,13 @@ def run_query(store: GarmentStore, name_or_path: str | Path, params: dict[str, s
     Params are checked against the query's header and bound by a ``VALUES`` block of their
     N-Triples forms first in the WHERE group: the one mechanism for the embedded store and an
     endpoint (``benchmarks/query_scale.py`` times it beside pyoxigraph's substitutions).
-    Updates are refused unless ``allow_update``; an update run returns an empty result.
+    Updates are refused unless ``allow_update``; an update run returns an empty result. A query
+    with an ``outline`` param first loads that garment's outline if the store lacks it.
     """
 
     query, terms, update = prepare(name_or_path, params, allow_update)
+    if query.outline:
+        ensure_outlines(store, [terms[query.outline]])
     try:
         if update:
             store.update(query.text)

@@ -19,6 +19,7 @@ from rdflib.graph import DATASET_DEFAULT_GRAPH_ID
 from rdflib.namespace import SH
 
 from kb.namespaces import Graphs
+from kb.outline import ensure_outlines
 from kb.store import GarmentStore, ontology_path
 
 _SEVERITY_ORDER = {"Violation": 0, "Warning": 1, "Info": 2}
@@ -70,7 +71,9 @@ def _results(report: rdflib.Graph) -> list[dict]:
 
 
 def validate(store: GarmentStore) -> ValidationReport:
-    """Validate graph/asserted + graph/geometry of ``store`` against the project's SHACL shapes."""
+    """Validate graph/asserted + graph/geometry of ``store`` against the project's SHACL shapes;
+    outlines left in their files at import are loaded first (``kb.outline.ensure_outlines``)."""
+    ensure_outlines(store)
     shapes = rdflib.Graph().parse(ontology_path("shapes.ttl"), format="turtle")
     _, report, text = pyshacl.validate(_data_graph(store), shacl_graph=shapes, inference="none",
                                        advanced=True, allow_warnings=True, inplace=True)

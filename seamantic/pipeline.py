@@ -76,10 +76,11 @@ def geometry_quads(gf: GarmentFile, body: str = DEFAULT_BODY) -> list[Quad]:
             for panel, hull in lying.items()]
 
 
-def import_with_geometry(store: GarmentStore, paths: list[str | Path],
-                         body: str = DEFAULT_BODY) -> list[ImportReport]:
-    """Import garment files and outfits, with ``isLyingOn`` computed from geometry, in one write."""
-    return import_paths(store, paths, enrich=lambda gf: geometry_quads(gf, body))
+def import_with_geometry(store: GarmentStore, paths: list[str | Path], body: str = DEFAULT_BODY,
+                         outline: bool = True) -> list[ImportReport]:
+    """Import garment files and outfits, with ``isLyingOn`` computed from geometry, in one write;
+    without ``outline``, edges and seams are read from the files when needed (``kb.outline``)."""
+    return import_paths(store, paths, enrich=lambda gf: geometry_quads(gf, body), outline=outline)
 
 
 def infer(store: GarmentStore, reasoner: str = "hermit") -> ClassificationReport:

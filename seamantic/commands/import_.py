@@ -20,11 +20,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--body", default=DEFAULT_BODY, metavar="NAME|FILE",
                         help="the body that the files' 3D placement is around, for isLyingOn "
                              "(default: %(default)s; or an .obj with a GarmentCode segmentation)")
+    parser.add_argument("--no-outline", action="store_true",
+                        help="leave the patterns' edges and seams in the files (two thirds of the quads); "
+                             "they are read from there when a query or validation needs them")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    reports = import_with_geometry(GarmentStore(args.store), args.paths, body=args.body)
+    reports = import_with_geometry(GarmentStore(args.store), args.paths, body=args.body,
+                                   outline=not args.no_outline)
     if args.json:
         print(json.dumps({"imported": [asdict(r) for r in reports]}, indent=2))
         return 0
