@@ -2,7 +2,11 @@
 
 Units: ``density`` kg/m²; ``stretch_compliance`` m/N (XPBD compliance of an edge's distance
 constraint, the inverse of a membrane stiffness); ``bending_stiffness`` N·m (isometric bending);
-``friction`` dimensionless Coulomb coefficient against the body; ``damping`` 1/s (velocity decay rate).
+``friction`` dimensionless Coulomb coefficient against the body; ``damping`` 1/s (velocity decay rate);
+``max_stretch`` the strain limit, the longest a cloth edge may get as a multiple of its rest length.
+The mesh's edges carry shear as well as stretch (a diagonal lengthens as the weave shears), so the
+limit is loose: it leaves the drape to the compliance and only stops the runaway stretch of a panel
+that a seam drags across the body (see ``physics.cloth.solver._strain_limit``).
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ class Material:
     bending_stiffness: float
     friction: float
     damping: float
+    max_stretch: float = 1.5
 
 
 MATERIALS: dict[str, Material] = {
@@ -32,7 +37,7 @@ MATERIALS: dict[str, Material] = {
         Material("denim", density=0.40, stretch_compliance=2e-5, bending_stiffness=4e-4,
                  friction=0.6, damping=4.0),
         Material("knit", density=0.25, stretch_compliance=1e-3, bending_stiffness=2e-6,
-                 friction=0.4, damping=4.0),
+                 friction=0.4, damping=4.0, max_stretch=2.0),
     )
 }
 

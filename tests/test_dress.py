@@ -35,10 +35,7 @@ def mean_body(shared_data):
     return str(shared_data / "garmentcode" / "mean_all.obj")
 
 
-KNOWN = {
-    ("js_mean_all", "mean_all"): "5-19 edges through the body at the right armpit: the jumpsuit wedges into "
-                                 "the crease, its edges there stretched to 6-11 cm across it",
-}
+KNOWN: dict[tuple[str, str], str] = {}
 """Cases that do not meet the criteria yet, and why (see the report of the dressing issue)."""
 
 

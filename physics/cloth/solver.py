@@ -4,11 +4,12 @@ Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps ove
 constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
 ``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
 the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
-found through the spatial hash (the vertices binned anew for each pass); then the edges' midpoints
-kept out of the body (an edge across a concave part, its ends outside); then the seams projected once
-more on their own, without mass splitting, so that a seam under load holds; then the
-``post_collision_passes`` (the hook for the semantic layering); then Coulomb friction against the body
-and the velocity update. Units: metres, seconds, kilograms.
+found through the spatial hash (the vertices binned anew for each pass); then the cloth edges' strain
+limited to the material's ``max_stretch``; then the edges' midpoints kept out of the body (an edge
+across a concave part, its ends outside); then the seams projected once more on their own, without
+mass splitting, so that a seam under load holds; then the ``post_collision_passes`` (the hook for the
+semantic layering); then Coulomb friction against the body and the velocity update.
+Units: metres, seconds, kilograms.
 """
 
 
@@ -155,6 +156,31 @@ def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRI
 
 
 @ti.kernel
+def _strain_limit(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, n_edges: ti.i32, max_stretch: ti.f32,
+                  dp: V3, hits: F1):
+    """Strain limiting (Provot 1995): the cloth edges (the first ``n_edges`` distance constraints)
+    longer than ``max_stretch`` times their rest length shortened to it, the ends sharing the
+    correction by inverse mass. The compliant XPBD sweeps alone let a seam that closes across the
+    body (sewn under load, ``_sew``) drag its panel's edges several times their length through a
+    limb, where the SDF pins their ends on either side (a shoulder seam wrapped under the arm)."""
+    for i in range(x.shape[0]):
+        dp[i] = ti.math.vec3(0.0)
+        hits[i] = 0.0
+    for c in range(n_edges):
+        ab = dist_idx[c]
+        d = x[ab[0]] - x[ab[1]]
+        length = d.norm()
+        limit = max_stretch * dist_rest[c]
+        wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
+        if length > limit and wa + wb > 0.0:
+            corr = (length - limit) / (length * (wa + wb)) * d
+            ti.atomic_add(dp[ab[0]], -wa * corr)
+            ti.atomic_add(dp[ab[1]], wb * corr)
+            ti.atomic_add(hits[ab[0]], 1.0)
+            ti.atomic_add(hits[ab[1]], 1.0)
+
+
+@ti.kernel
 def _sew(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32, n_dist: ti.i32, seam_scale: ti.f32,
          dp: V3, hits: F1):
     """The seam constraints (``first``..``n_dist``) projected once more, each on its own (no mass
@@ -267,6 +293,9 @@ class ClothSolver:
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0)
                     apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
                                     m.sdf_origin, inv_h, m.thickness)
+            _strain_limit(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam,
+                          m.material.max_stretch, self.dp, self.hits)
+            apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
             _edge_contacts(state.x, m.inv_mass, m.dist_idx, m.n_dist - self.n_seam, m.sdf_values, m.sdf_origin,
                            inv_h, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
             apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
