@@ -203,5 +203,5 @@ class SemanticLayering:
     def _own_hash(self) -> SpatialHash:
         """A hash for solvers that run without cloth contacts."""
         if self._hash is None:
-            self._hash = SpatialHash(self.model)
+            self._hash = SpatialHash(self.model, edge_edge=None)
         return self._hash

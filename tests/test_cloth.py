@@ -6,6 +6,7 @@ import trimesh
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothSolver, ClothState
+from physics.cloth.collision import SpatialHash
 from physics.export import export_garments
 from physics.metrics import edges_through_body, measure, penetration_percent, seam_gap_p95
 from physics.sdf import SDF
@@ -92,6 +93,31 @@ def test_stacked_cloths_do_not_pass_through_each_other(sphere):
     gap = radius[top & (garment == 1)].mean() - radius[top & (garment == 0)].mean()
     assert gap > 0.7 * model.thickness
     assert penetration_percent(x, sphere) <= 1.0
+
+
+def test_outline_edges_passing_through_each_other_are_pushed_back(sphere):
+    """Two triangles' outline edges cross in a substep, edge through edge, no vertex near the other
+    triangle: only the edge–edge contacts see it, and push each edge back to its side."""
+    a = np.array([[-0.03, 0.0, 0.0], [0.03, 0.0, 0.0], [0.0, -0.03, -0.03]])
+    b = np.array([[0.0, -0.03, 0.002], [0.0, 0.03, 0.002], [0.03, 0.0, 0.03]])
+    v = np.vstack([a, b]) + [0.0, 0.0, 0.3]
+    model = ClothModel(v, np.array([[0, 1, 2], [3, 4, 5]]), np.zeros((0, 2)), np.repeat([0, 1], 3),
+                       np.zeros(6), sphere, thickness=0.005)
+    state = ClothState(model)
+    x = v.copy()
+    x[3:5, 2] -= 0.003  # b's edge 3-4 from 2 mm above a's edge 0-1 to 1 mm below it
+    state.x.from_numpy(x.astype(np.float32))
+    pushes = {}
+    for mode in (None, "outline"):
+        contacts = SpatialHash(model, edge_edge=mode)
+        contacts.contacts(state.x, state.x_prev, friction=0.0)
+        pushes[mode] = contacts.dp.to_numpy()
+    assert np.abs(pushes[None]).max() == 0.0
+    dz = pushes["outline"][:, 2]
+    assert (dz[:2] < 0).all() and (dz[3:5] > 0).all()
+    assert np.isclose(dz[3] - dz[0], 0.005 + 0.001, rtol=1e-3)  # to a thickness apart, on b's side
+    with pytest.raises(InputError, match="unknown edge contacts 'some'"):
+        SpatialHash(model, edge_edge="some")
 
 
 def test_layer_field_can_be_updated_between_steps(sphere):

@@ -40,11 +40,11 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig5": "8 triangle pairs cross at the hip, all where the shirt's side seam meets the trousers' (x = "
-            "-0.17 m, z = 0): the seam lines pass edge through edge, which vertex-triangle contacts do not see",
-    "fig6": "18-35 crossing pairs and about 0.6 % violation left at the front neckline, where the collar "
-            "(layer 3) turns out through the pullover's neckline (layer 2) from the shirt front (layer 0)",
-    "fig8": "after the switch, the same side-seam crossings as fig5 (8 pairs, both sides, y = 0.94-0.99 m)",
+    "fig6": "0-4 crossing pairs (right armpit: shirt sleeve and pullover) and 0.44-0.59 % violation at the "
+            "front neckline, where the collar (layer 3) turns out through the pullover's neckline (layer 2) "
+            "from the shirt front (layer 0); the solver's float atomics make runs differ",
+    "fig8": "in some runs 2-3 pairs left after the switch: a trousers outline edge through the shirt at the "
+            "left hip side seam (x = +0.18 m, y = 0.94 m), crossed deeper than the contact depth in one substep",
 }
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 

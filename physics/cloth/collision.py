@@ -1,4 +1,5 @@
-"""Cloth–cloth and self collision: hash grids of vertices and triangles, vertex–triangle repulsion.
+"""Cloth–cloth and self collision: hash grids of vertices, edges and triangles, vertex–triangle and
+edge–edge repulsion.
 
 Contact: a vertex closer than the cloth thickness (metres) to a triangle it is not part of (nor sewn
 to), on the side of the triangle it was on at the start of the substep or at most ``depth`` metres
@@ -7,13 +8,30 @@ triangle is damped by Coulomb friction; the triangle's vertices take the opposit
 weight and inverse mass. Corrections are summed per vertex in ``dp`` / ``hits`` for the solver to
 average and apply.
 
-Both grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
+Edge–edge contact: two edges that share no vertex (nor have ends sewn together, see ``sewn``) whose
+closest points are closer than the thickness, with the same side rule (the side is that of the
+closest points at the start of the substep, so edges that passed through each other in it are pushed
+back, up to ``depth`` past), are pushed apart along the line between the closest points, the four
+ends sharing the push by their weights on the segments and inverse mass, with the same friction.
+Seams running edge through edge (two folds crossing, no vertex near the other's triangles) are seen
+only by these.
+
+The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
 
 - Contacts: each pass bins the vertices at the current positions (one entry each, with its cell's
   exact key, so that cells sharing a bucket stay apart); each triangle then checks the vertices of
   the cells its box, grown by the contact band ``max(thickness, depth)``, overlaps. Every pair within
   the band is seen exactly once.
+- Edge contacts: each pass lists the checked edges (``edge_edge="outline"``: the panels' outline
+  edges, seams and hems; ``"all"``: every edge) in each cell of their box, with the cell's key, in a
+  grid of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed
+  edges of the cells its box, grown by the band, overlaps. A pair is taken once: in the one cell
+  holding the low corner of the overlap of the two boxes (the querying one grown), and by the lower
+  edge when both are listed. An outline edge is thus checked against every edge: a crossing of two
+  outlines, or of an outline with the inside of a panel, is seen; two panels' insides that cross
+  edge through edge (no vertex near the other's triangles) are not, unless ``"all"`` (some 3 times
+  the cost of the vertex–triangle contacts).
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
   by ``slack`` metres, overlaps. The lists are rebuilt only once a vertex has moved more than
   ``slack`` since the last build, so a listed triangle always lies within the cells that list it.
@@ -29,6 +47,7 @@ import warnings
 import numpy as np
 import taichi as ti
 
+from kb.errors import InputError
 from physics.cloth.model import ClothModel
 
 V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
@@ -36,9 +55,15 @@ I3 = ti.types.ndarray(dtype=ti.types.vector(3, ti.i32), ndim=1)
 F1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
 I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 L1 = ti.types.ndarray(dtype=ti.i64, ndim=1)
+V2I = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
 
 MAX_SPAN = 256
 """Cells along an axis beyond which a triangle's box is left out (it blew up)."""
+EDGE_MODES = (False, None, "outline", "all")
+"""``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges or of all edges."""
+EDGE_CELLS = 2.0
+"""The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
+the lookups few."""
 KEY_BITS = 21
 """Bits per axis of a cell's key: keys are exact within ±2**20 cells of the origin."""
 
@@ -61,13 +86,19 @@ def key_of(c):
 
 
 @ti.func
-def cells_of(x: ti.template(), t, pad, inv_cell):
-    """The cells ``lo..hi`` (inclusive) that triangle ``t``'s box grown by ``pad`` (m) overlaps, and
+def box_cells(lo, hi, pad, inv_cell):
+    """The cells ``lo..hi`` (inclusive) that the box ``lo..hi`` (m) grown by ``pad`` overlaps, and
     whether it is finite and within ``MAX_SPAN`` cells and the keys' range."""
-    a, b, c = x[t[0]], x[t[1]], x[t[2]]
-    lo, hi = (ti.min(a, b, c) - pad) * inv_cell, (ti.max(a, b, c) + pad) * inv_cell
+    lo, hi = (lo - pad) * inv_cell, (hi + pad) * inv_cell
     ok = (hi - lo).max() < MAX_SPAN and ti.max(-lo, hi).max() < (1 << (KEY_BITS - 1))  # false for NaN
     return ti.cast(ti.floor(lo), ti.i32), ti.cast(ti.floor(hi), ti.i32), ok
+
+
+@ti.func
+def cells_of(x: ti.template(), t, pad, inv_cell):
+    """The cells that triangle ``t``'s box grown by ``pad`` (m) overlaps (``box_cells``)."""
+    a, b, c = x[t[0]], x[t[1]], x[t[2]]
+    return box_cells(ti.min(a, b, c), ti.max(a, b, c), pad, inv_cell)
 
 
 @ti.kernel
@@ -211,6 +242,160 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: 
     return left_out
 
 
+@ti.func
+def sewn(i, j, cd, partner: ti.template()):
+    """Whether vertex ``i`` (seam partner ``j``) is an end of edge ``cd``, or sewn to one: partners either
+    way, or sewn to the same vertex (where three panels meet)."""
+    out = False
+    for k in ti.static(range(2)):
+        c = cd[k]
+        out = out or i == c or j == c or partner[c] == i or (j >= 0 and partner[c] == j)
+    return out
+
+
+@ti.func
+def closest_on_segments(p1, q1, p2, q2):
+    """Parameters ``(s, t)`` of the closest points ``p1 + s (q1 - p1)`` and ``p2 + t (q2 - p2)`` of two
+    segments of non-zero length (Ericson, Real-Time Collision Detection, 5.1.9)."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f = d1.dot(d1), d2.dot(d2), d2.dot(r)
+    b, c = d1.dot(d2), d1.dot(r)
+    den = a * e - b * b  # ≥ 0, 0 when parallel
+    s = 0.0
+    if den > 1e-6 * a * e:
+        s = ti.math.clamp((b * f - c * e) / den, 0.0, 1.0)
+    t = (b * s + f) / e
+    if t < 0.0:
+        t, s = 0.0, ti.math.clamp(-c / a, 0.0, 1.0)
+    elif t > 1.0:
+        t, s = 1.0, ti.math.clamp((b - c) / a, 0.0, 1.0)
+    return ti.math.vec2(s, t)
+
+
+@ti.kernel
+def _count_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, count: I1,
+                 cursor: I1) -> ti.i32:
+    """Entries per bucket of the boxes of the edges ``which[:n_edge]`` into ``count``, their offsets
+    into ``start``; returns the entries."""
+    size = count.shape[0]
+    for h in range(size):
+        count[h], cursor[h] = 0, 0
+    for q in range(n_edge):
+        e = which[q]
+        a, b = x[edge[e][0]], x[edge[e][1]]
+        lo, hi, ok = box_cells(ti.min(a, b), ti.max(a, b), 0.0, inv_cell)
+        if ok:
+            for cx in range(lo[0], hi[0] + 1):
+                for cy in range(lo[1], hi[1] + 1):
+                    for cz in range(lo[2], hi[2] + 1):
+                        ti.atomic_add(count[bucket_of(ti.math.ivec3(cx, cy, cz), size)], 1)
+    ti.loop_config(serialize=True)
+    for h in range(size):
+        start[h + 1] = start[h] + count[h]
+    return start[size]
+
+
+@ti.kernel
+def _fill_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, cursor: I1, ids: I1,
+                keys: L1):
+    """Each edge's id, with the cell's key, into the lists of the buckets of the cells its box overlaps."""
+    size = cursor.shape[0]
+    for q in range(n_edge):
+        e = which[q]
+        a, b = x[edge[e][0]], x[edge[e][1]]
+        lo, hi, ok = box_cells(ti.min(a, b), ti.max(a, b), 0.0, inv_cell)
+        if ok:
+            for cx in range(lo[0], hi[0] + 1):
+                for cy in range(lo[1], hi[1] + 1):
+                    for cz in range(lo[2], hi[2] + 1):
+                        cell = ti.math.ivec3(cx, cy, cz)
+                        h = bucket_of(cell, size)
+                        k = start[h] + ti.atomic_add(cursor[h], 1)
+                        ids[k], keys[k] = e, key_of(cell)
+
+
+@ti.func
+def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, thickness, depth,
+                  friction, dp: ti.template(), hits: ti.template()):
+    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``."""
+    pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
+    u, v = pb - pa, pd - pc
+    st = closest_on_segments(pa, pb, pc, pd)
+    s, t = st[0], st[1]
+    sep = (pa + s * u) - (pc + t * v)  # from the second edge's closest point to the first's
+    dist = sep.norm()
+    pa0, pb0, pc0, pd0 = x_prev[ab[0]], x_prev[ab[1]], x_prev[cd[0]], x_prev[cd[1]]
+    sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
+    nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
+    side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
+    d = side * dist
+    if dist < ti.max(thickness, depth) and nrm.norm() > 0.5 and d < thickness and d >= -depth:
+        gap = thickness - d
+        # friction: cancel the relative tangential motion of the closest points, up to friction * gap
+        rel = ((1.0 - s) * (pa - pa0) + s * (pb - pb0)) - ((1.0 - t) * (pc - pc0) + t * (pd - pd0))
+        tang = rel - rel.dot(nrm) * nrm
+        tl = tang.norm()
+        corr = side * gap * nrm
+        if tl > 1e-12:
+            corr -= tang * ti.min(1.0, friction * gap / tl)
+        wa, wb = (1.0 - s) * inv_mass[ab[0]], s * inv_mass[ab[1]]
+        wc, wd = (1.0 - t) * inv_mass[cd[0]], t * inv_mass[cd[1]]
+        w = (1.0 - s) * wa + s * wb + (1.0 - t) * wc + t * wd
+        if w > 0.0:
+            push = corr / w
+            ti.atomic_add(dp[ab[0]], wa * push)
+            ti.atomic_add(dp[ab[1]], wb * push)
+            ti.atomic_add(dp[cd[0]], -wc * push)
+            ti.atomic_add(dp[cd[1]], -wd * push)
+            ti.atomic_add(hits[ab[0]], 1.0)
+            ti.atomic_add(hits[ab[1]], 1.0)
+            ti.atomic_add(hits[cd[0]], 1.0)
+            ti.atomic_add(hits[cd[1]], 1.0)
+
+
+@ti.kernel
+def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1,
+                inv_cell: ti.f32, start: I1, count: I1, ids: I1, keys: L1, thickness: ti.f32, depth: ti.f32,
+                friction: ti.f32, dp: V3, hits: F1) -> ti.i32:
+    """Add the contacts of each edge with the binned (``checked``) edges to ``dp`` / ``hits``; returns
+    the edges left out. A pair of two checked edges is taken by the lower one, and each pair in the one
+    cell holding the low corner of the overlap of the querying edge's box grown by the band and the
+    binned one's box."""
+    size = count.shape[0]
+    band = ti.max(thickness, depth)
+    left_out = 0
+    for e in range(n_edge):
+        ab = edge[e]
+        pa, pb = x[ab[0]], x[ab[1]]
+        lo, hi = ti.min(pa, pb), ti.max(pa, pb)
+        clo, chi, ok = box_cells(lo, hi, band, inv_cell)
+        if not ok:
+            left_out += 1
+            continue
+        if (pb - pa).norm() < 1e-8:
+            continue
+        ja, jb, mine = partner[ab[0]], partner[ab[1]], checked[e]
+        for cx in range(clo[0], chi[0] + 1):
+            for cy in range(clo[1], chi[1] + 1):
+                for cz in range(clo[2], chi[2] + 1):
+                    cell = ti.math.ivec3(cx, cy, cz)
+                    key, h = key_of(cell), bucket_of(cell, size)
+                    for k in range(start[h], start[h] + count[h]):
+                        f = ids[k]
+                        if keys[k] != key or f == e or (mine and f < e):
+                            continue
+                        cd = edge[f]
+                        pc, pd = x[cd[0]], x[cd[1]]
+                        lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
+                        if (lo2 > hi + band).any() or (lo - band > hi2).any() \
+                                or (ti.cast(ti.floor(ti.max(lo - band, lo2) * inv_cell), ti.i32) != cell).any():
+                            continue
+                        if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner) or (pd - pc).norm() < 1e-8:
+                            continue
+                        _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, dp, hits)
+    return left_out
+
+
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
     """``start`` (buckets + 1, zeroed), ``count`` and ``cursor`` for a power of two ≥ 2n buckets."""
     size = int(2 ** np.ceil(np.log2(2 * max(n, 1) + 1)))
@@ -220,17 +405,19 @@ def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
 
 
 class SpatialHash:
-    """Vertex–triangle contacts and triangle features of one model (module docstring).
+    """Vertex–triangle and edge–edge contacts and triangle features of one model (module docstring).
 
     ``depth`` (m): how far past a triangle a vertex still counts as in contact (the most it crosses
     in a substep), the cloth thickness. ``cell`` (m): the median triangle box side plus twice the
     contact band. ``slack`` (m): how far the vertices may move before the feature lists are rebuilt.
     For the feature lists ``start`` / ``count`` / ``entries`` (triangle ids per bucket, cells sharing
     a bucket mixed) ``reach`` (m) is how far a listed triangle may extend beyond the cells that list
-    it: 0, every cell its box overlaps lists it.
+    it: 0, every cell its box overlaps lists it. ``edge_edge`` (one of ``EDGE_MODES``): which edges
+    the edge–edge contacts check (module docstring); the cloth edges are the first
+    ``len(model.edges)`` distance constraints of ``model.dist_idx``.
     """
 
-    def __init__(self, model: ClothModel):
+    def __init__(self, model: ClothModel, edge_edge: str | None = "outline"):
         self.model = model
         x, t = model.vertices, model.triangles
         self.depth = model.thickness
@@ -247,6 +434,21 @@ class SpatialHash:
         self.v_ids, self.v_keys = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i64, shape=model.n)
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.hits = ti.ndarray(ti.f32, shape=model.n)
+        if edge_edge not in EDGE_MODES:
+            raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
+        self.n_edge = len(model.edges) if edge_edge else 0
+        if self.n_edge:
+            outline = edge_edge == "outline"
+            check = model.outline if outline else np.arange(self.n_edge)
+            self.n_check = len(check)
+            self.e_check = ti.ndarray(ti.i32, shape=max(self.n_check, 1))
+            self.e_check.from_numpy(np.resize(check.astype(np.int32), max(self.n_check, 1)))
+            self.e_checked = ti.ndarray(ti.i32, shape=self.n_edge)
+            self.e_checked.from_numpy(np.isin(np.arange(self.n_edge), check).astype(np.int32))
+            self.e_inv_cell = self.inv_cell / (EDGE_CELLS if outline else 1.0)
+            self.e_start, self.e_count, self.e_cursor = _table(self.n_check)
+            self.e_ids = ti.ndarray(ti.i32, shape=4 * max(self.n_check, 1))
+            self.e_keys = ti.ndarray(ti.i64, shape=4 * max(self.n_check, 1))
 
     def build(self, x: ti.Ndarray) -> None:
         """Make the feature lists valid at positions ``x``: list each triangle in the cells its box,
@@ -262,14 +464,28 @@ class SpatialHash:
         _fill(*args, self.start, self.cursor, self.entries)
         self.built = True
 
-    def contacts(self, x: ti.Ndarray, x_prev: ti.Ndarray, friction: float) -> None:
+    def contacts(self, x: ti.Ndarray, x_prev: ti.Ndarray, friction: float, edges: bool = True) -> None:
         """Leave the summed contact corrections at ``x`` in ``dp`` and their count in ``hits``;
-        ``friction`` is the Coulomb coefficient (apply it once per substep, the motion is since ``x_prev``)."""
+        ``friction`` is the Coulomb coefficient (apply it once per substep, the motion is since ``x_prev``).
+        ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
         _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids, self.v_keys)
         self._warn(_contacts(x, x_prev, m.inv_mass, m.tri, len(m.triangles), m.partner, self.inv_cell,
                              self.v_start, self.v_count, self.v_ids, self.v_keys, m.thickness, self.depth,
                              friction, self.dp, self.hits))
+        if edges and self.n_edge and self.n_check:
+            args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start)
+            needed = int(_count_edges(*args, self.e_count, self.e_cursor))
+            if needed > self.e_ids.shape[0]:
+                self.e_ids = ti.ndarray(ti.i32, shape=int(1.25 * needed))
+                self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
+            _fill_edges(*args, self.e_cursor, self.e_ids, self.e_keys)
+            left_out = _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, self.n_edge, self.e_checked, m.partner,
+                                   self.e_inv_cell, self.e_start, self.e_count, self.e_ids, self.e_keys, m.thickness,
+                                   self.depth, friction, self.dp, self.hits)
+            if left_out:
+                warnings.warn(f"{left_out} edges are not finite or span over {MAX_SPAN} cells: they are left out "
+                              "of the edge contacts", RuntimeWarning)
 
     def _warn(self, left_out: int) -> None:
         if left_out:

@@ -107,9 +107,12 @@ class ClothModel:
             rest = np.column_stack([rest, np.zeros(len(rest))])
         self._check(name, rest, np.asarray(layer))
 
-        edges = np.unique(np.sort(np.concatenate(
-            [self.triangles[:, [0, 1]], self.triangles[:, [1, 2]], self.triangles[:, [2, 0]]]), axis=1), axis=0)
+        edges, faces = np.unique(np.sort(np.concatenate(
+            [self.triangles[:, [0, 1]], self.triangles[:, [1, 2]], self.triangles[:, [2, 0]]]), axis=1), axis=0,
+            return_counts=True)
         self.edges = edges.astype(np.int32)
+        self.outline = np.flatnonzero(faces == 1).astype(np.int32)
+        """Indices into ``edges`` of the panels' outline edges (one triangle each: seams and hems)."""
         stencils, coef = _bending_weights(rest, bending_stencils(self.triangles))
 
         area = 0.5 * np.linalg.norm(np.cross(rest[self.triangles[:, 1]] - rest[self.triangles[:, 0]],

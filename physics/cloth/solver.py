@@ -4,12 +4,12 @@ Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps ove
 constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
 ``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
 the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
-found through the spatial hash (the vertices binned anew for each pass); then the cloth edges' strain
-limited to the material's ``max_stretch``; then the edges' midpoints kept out of the body (an edge
-across a concave part, its ends outside); then the seams projected once more on their own, without
-mass splitting, so that a seam under load holds; then the ``post_collision_passes`` (the hook for the
-semantic layering); then Coulomb friction against the body and the velocity update.
-Units: metres, seconds, kilograms.
+found through the spatial hash (the vertices binned anew for each pass; the edge–edge contacts in the
+last sweep only, with the friction); then the cloth edges' strain limited to the material's
+``max_stretch``; then the edges' midpoints kept out of the body (an edge across a concave part, its
+ends outside); then the seams projected once more on their own, without mass splitting, so that a seam
+under load holds; then the ``post_collision_passes`` (the hook for the semantic layering); then Coulomb
+friction against the body and the velocity update. Units: metres, seconds, kilograms.
 """
 
 
@@ -242,7 +242,8 @@ class ClothSolver:
         dt: step (frame) length, s. ``substeps`` XPBD substeps per step, ``iterations`` Jacobi
             sweeps per substep.
         gravity: m/s². ``seam_ramp``: seconds over which seam gaps close.
-        self_collision: cloth–cloth and self contacts through the spatial hash.
+        self_collision: cloth–cloth and self contacts through the spatial hash. ``edge_edge``: which
+            edges its edge–edge contacts check (``physics.cloth.collision.EDGE_MODES``).
         relaxation: over-relaxation of the Jacobi distance-constraint sweeps (1 = none).
         post_collision_passes: callables ``pass(solver, state)`` run every substep after the
             contacts and before friction (e.g. a semantic layering pass reading ``model.layer``).
@@ -251,12 +252,12 @@ class ClothSolver:
     def __init__(self, model: ClothModel, dt: float = 1 / 60, substeps: int = 10, iterations: int = 10,
                  gravity: tuple[float, float, float] = (0.0, -9.81, 0.0), seam_ramp: float = 0.5,
                  self_collision: bool = True, post_collision_passes: list[PostCollisionPass] | None = None,
-                 relaxation: float = 1.5):
+                 relaxation: float = 1.5, edge_edge: str | None = "outline"):
         self.relaxation = float(relaxation)
         self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
         self.gravity = ti.math.vec3(*gravity)
         self.seam_ramp = float(seam_ramp)
-        self.hash = SpatialHash(model) if self_collision else None
+        self.hash = SpatialHash(model, edge_edge) if self_collision else None
         self.post_collision_passes: list[PostCollisionPass] = list(post_collision_passes or [])
         self.time = 0.0
         self.steps = 0
@@ -290,7 +291,7 @@ class ClothSolver:
                          m.sdf_values, m.sdf_origin, inv_h, m.thickness, scale, 1.0 / (h * h), self.relaxation)
                 if self.hash is not None:
                     last = it == self.iterations - 1
-                    self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0)
+                    self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
                     apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
                                     m.sdf_origin, inv_h, m.thickness)
             _strain_limit(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam,
