@@ -1,5 +1,7 @@
 """The Taichi cloth solver: drape on a sphere, seams, materials, cloth–cloth contact, layers, outputs."""
 
+import re
+
 import numpy as np
 import pytest
 import trimesh
@@ -118,6 +120,21 @@ def test_outline_edges_passing_through_each_other_are_pushed_back(sphere):
     assert np.isclose(dz[3] - dz[0], 0.005 + 0.001, rtol=1e-3)  # to a thickness apart, on b's side
     with pytest.raises(InputError, match="unknown edge contacts 'some'"):
         SpatialHash(model, edge_edge="some")
+
+
+def test_a_blown_up_triangle_is_left_out_with_one_warning_per_step(sphere):
+    vertices, triangles = square(3, 0.1, 0.3)
+    model = ClothModel(vertices, triangles, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere)
+    state = ClothState(model)
+    x = state.positions()
+    x[8] = [1e9, 0.0, 0.0]
+    state.x.from_numpy(x.astype(np.float32))
+    with pytest.warns(RuntimeWarning) as caught:
+        ClothSolver(model, substeps=2, iterations=3).step(state)
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 2
+    assert re.match(r"\d+ triangle checks skipped in the cloth contacts \(not finite", messages[0])
+    assert "skipped in the edge contacts" in messages[1]
 
 
 def test_layer_field_can_be_updated_between_steps(sphere):

@@ -171,15 +171,14 @@ def _moved(x: V3, x_build: V3) -> ti.f32:
 @ti.kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32,
               start: I1, count: I1, ids: I1, keys: L1, thickness: ti.f32, depth: ti.f32, friction: ti.f32,
-              dp: V3, hits: F1) -> ti.i32:
-    """Sum the corrections of the binned vertices' contacts into ``dp`` / ``hits``; returns the
-    triangles left out."""
+              dp: V3, hits: F1, left_out: I1):
+    """Sum the corrections of the binned vertices' contacts into ``dp`` / ``hits``; count the
+    triangles left out into ``left_out[0]``."""
     size = count.shape[0]
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
         hits[i] = 0.0
-    left_out = 0
     for f in range(n_tri):
         t = tri[f]
         a, b, c = x[t[0]], x[t[1]], x[t[2]]
@@ -194,7 +193,7 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: 
         wa, wb, wc = inv_mass[t[0]], inv_mass[t[1]], inv_mass[t[2]]
         lo, hi, ok = cells_of(x, t, band, inv_cell)
         if not ok:
-            left_out += 1
+            ti.atomic_add(left_out[0], 1)
             continue
         for cx in range(lo[0], hi[0] + 1):
             for cy in range(lo[1], hi[1] + 1):
@@ -239,7 +238,6 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: 
                         ti.atomic_add(hits[t[0]], 1.0)
                         ti.atomic_add(hits[t[1]], 1.0)
                         ti.atomic_add(hits[t[2]], 1.0)
-    return left_out
 
 
 @ti.func
@@ -356,21 +354,20 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
 @ti.kernel
 def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1,
                 inv_cell: ti.f32, start: I1, count: I1, ids: I1, keys: L1, thickness: ti.f32, depth: ti.f32,
-                friction: ti.f32, dp: V3, hits: F1) -> ti.i32:
-    """Add the contacts of each edge with the binned (``checked``) edges to ``dp`` / ``hits``; returns
-    the edges left out. A pair of two checked edges is taken by the lower one, and each pair in the one
-    cell holding the low corner of the overlap of the querying edge's box grown by the band and the
-    binned one's box."""
+                friction: ti.f32, dp: V3, hits: F1, left_out: I1):
+    """Add the contacts of each edge with the binned (``checked``) edges to ``dp`` / ``hits``; count
+    the edges left out into ``left_out[1]``. A pair of two checked edges is taken by the lower one, and
+    each pair in the one cell holding the low corner of the overlap of the querying edge's box grown by
+    the band and the binned one's box."""
     size = count.shape[0]
     band = ti.max(thickness, depth)
-    left_out = 0
     for e in range(n_edge):
         ab = edge[e]
         pa, pb = x[ab[0]], x[ab[1]]
         lo, hi = ti.min(pa, pb), ti.max(pa, pb)
         clo, chi, ok = box_cells(lo, hi, band, inv_cell)
         if not ok:
-            left_out += 1
+            ti.atomic_add(left_out[1], 1)
             continue
         if (pb - pa).norm() < 1e-8:
             continue
@@ -393,7 +390,6 @@ def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, n_edge: ti.i32, chec
                         if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner) or (pd - pc).norm() < 1e-8:
                             continue
                         _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, dp, hits)
-    return left_out
 
 
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
@@ -434,6 +430,10 @@ class SpatialHash:
         self.v_ids, self.v_keys = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i64, shape=model.n)
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.hits = ti.ndarray(ti.f32, shape=model.n)
+        self.left_out = ti.ndarray(ti.i32, shape=2)
+        """Triangles and edges left out of the contact passes since the last ``check``, counted on
+        the device so that a pass does not wait for it."""
+        self.left_out.fill(0)
         if edge_edge not in EDGE_MODES:
             raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
         self.n_edge = len(model.edges) if edge_edge else 0
@@ -460,7 +460,7 @@ class SpatialHash:
         needed, left_out = (int(v) for v in _count(*args, self.x_build, self.start, self.count, self.cursor))
         if needed > self.entries.shape[0]:
             self.entries = ti.ndarray(ti.i32, shape=int(1.25 * needed))
-        self._warn(left_out)
+        self._warn(left_out, "triangles", "feature lists")
         _fill(*args, self.start, self.cursor, self.entries)
         self.built = True
 
@@ -470,9 +470,9 @@ class SpatialHash:
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
         _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids, self.v_keys)
-        self._warn(_contacts(x, x_prev, m.inv_mass, m.tri, len(m.triangles), m.partner, self.inv_cell,
-                             self.v_start, self.v_count, self.v_ids, self.v_keys, m.thickness, self.depth,
-                             friction, self.dp, self.hits))
+        _contacts(x, x_prev, m.inv_mass, m.tri, len(m.triangles), m.partner, self.inv_cell, self.v_start,
+                  self.v_count, self.v_ids, self.v_keys, m.thickness, self.depth, friction, self.dp, self.hits,
+                  self.left_out)
         if edges and self.n_edge and self.n_check:
             args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start)
             needed = int(_count_edges(*args, self.e_count, self.e_cursor))
@@ -480,14 +480,20 @@ class SpatialHash:
                 self.e_ids = ti.ndarray(ti.i32, shape=int(1.25 * needed))
                 self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
             _fill_edges(*args, self.e_cursor, self.e_ids, self.e_keys)
-            left_out = _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, self.n_edge, self.e_checked, m.partner,
-                                   self.e_inv_cell, self.e_start, self.e_count, self.e_ids, self.e_keys, m.thickness,
-                                   self.depth, friction, self.dp, self.hits)
-            if left_out:
-                warnings.warn(f"{left_out} edges are not finite or span over {MAX_SPAN} cells: they are left out "
-                              "of the edge contacts", RuntimeWarning)
+            _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, self.n_edge, self.e_checked, m.partner, self.e_inv_cell,
+                        self.e_start, self.e_count, self.e_ids, self.e_keys, m.thickness, self.depth, friction,
+                        self.dp, self.hits, self.left_out)
 
-    def _warn(self, left_out: int) -> None:
+    def check(self) -> None:
+        """Warn about the triangles and edges the contact passes left out since the last check (once
+        per step: reading the count waits for the device)."""
+        triangles, edges = (int(v) for v in self.left_out.to_numpy())
+        if triangles or edges:
+            self.left_out.fill(0)
+            self._warn(triangles, "triangle checks", "cloth contacts")
+            self._warn(edges, "edge checks", "edge contacts")
+
+    def _warn(self, left_out: int, what: str, where: str) -> None:
         if left_out:
-            warnings.warn(f"{left_out} triangles are not finite or span over {MAX_SPAN} cells of {self.cell:.4f} m: "
-                          "they are left out of the cloth contacts and features", RuntimeWarning)
+            warnings.warn(f"{left_out} {what} skipped in the {where} (not finite, or spanning over {MAX_SPAN} "
+                          f"cells of {self.cell:.4f} m)", RuntimeWarning)

@@ -310,6 +310,8 @@ class ClothSolver:
             self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,
                                   inv_h, m.material.friction, h, motion_threshold * h / self.dt)
             self.time += h
+        if self.hash is not None:
+            self.hash.check()
         self.steps += 1
         return self.moving
 
