@@ -271,33 +271,15 @@ def closest_on_segments(p1, q1, p2, q2):
 
 
 @ti.kernel
-def _count_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, count: I1,
-                 cursor: I1) -> ti.i32:
-    """Entries per bucket of the boxes of the edges ``which[:n_edge]`` into ``count``, their offsets
-    into ``start``; returns the entries."""
+def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, count: I1,
+                cursor: I1, ids: I1, keys: L1, fill: ti.template()) -> ti.i32:
+    """Counting sort of the edges ``which[:n_edge]`` into the buckets of the cells their boxes overlap.
+    Without ``fill``: entries per bucket into ``count``, their offsets into ``start``, and the entries
+    returned; with ``fill``: each edge's id, with the cell's key, into ``ids`` / ``keys``."""
     size = count.shape[0]
-    for h in range(size):
-        count[h], cursor[h] = 0, 0
-    for q in range(n_edge):
-        e = which[q]
-        a, b = x[edge[e][0]], x[edge[e][1]]
-        lo, hi, ok = box_cells(ti.min(a, b), ti.max(a, b), 0.0, inv_cell)
-        if ok:
-            for cx in range(lo[0], hi[0] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    for cz in range(lo[2], hi[2] + 1):
-                        ti.atomic_add(count[bucket_of(ti.math.ivec3(cx, cy, cz), size)], 1)
-    ti.loop_config(serialize=True)
-    for h in range(size):
-        start[h + 1] = start[h] + count[h]
-    return start[size]
-
-
-@ti.kernel
-def _fill_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, cursor: I1, ids: I1,
-                keys: L1):
-    """Each edge's id, with the cell's key, into the lists of the buckets of the cells its box overlaps."""
-    size = cursor.shape[0]
+    if ti.static(not fill):
+        for h in range(size):
+            count[h], cursor[h] = 0, 0
     for q in range(n_edge):
         e = which[q]
         a, b = x[edge[e][0]], x[edge[e][1]]
@@ -308,8 +290,16 @@ def _fill_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, s
                     for cz in range(lo[2], hi[2] + 1):
                         cell = ti.math.ivec3(cx, cy, cz)
                         h = bucket_of(cell, size)
-                        k = start[h] + ti.atomic_add(cursor[h], 1)
-                        ids[k], keys[k] = e, key_of(cell)
+                        if ti.static(fill):
+                            k = start[h] + ti.atomic_add(cursor[h], 1)
+                            ids[k], keys[k] = e, key_of(cell)
+                        else:
+                            ti.atomic_add(count[h], 1)
+    if ti.static(not fill):
+        ti.loop_config(serialize=True)
+        for h in range(size):
+            start[h + 1] = start[h] + count[h]
+    return start[size]
 
 
 @ti.func
@@ -474,12 +464,13 @@ class SpatialHash:
                   self.v_count, self.v_ids, self.v_keys, m.thickness, self.depth, friction, self.dp, self.hits,
                   self.left_out)
         if edges and self.n_edge and self.n_check:
-            args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start)
-            needed = int(_count_edges(*args, self.e_count, self.e_cursor))
+            args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start, self.e_count,
+                    self.e_cursor)
+            needed = int(_list_edges(*args, self.e_ids, self.e_keys, False))
             if needed > self.e_ids.shape[0]:
                 self.e_ids = ti.ndarray(ti.i32, shape=int(1.25 * needed))
                 self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
-            _fill_edges(*args, self.e_cursor, self.e_ids, self.e_keys)
+            _list_edges(*args, self.e_ids, self.e_keys, True)
             _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, self.n_edge, self.e_checked, m.partner, self.e_inv_cell,
                         self.e_start, self.e_count, self.e_ids, self.e_keys, m.thickness, self.depth, friction,
                         self.dp, self.hits, self.left_out)
