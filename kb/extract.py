@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pyoxigraph import Literal, NamedNode, Quad
 
-from kb.namespaces import LABEL, OWL, TYPE, Graphs, g, instance
+from kb.namespaces import LABEL, OWL, TYPE, g, instance
 from kb.outfit import Outfit
-from kb.outline import outline_quads
+from kb.outline import adder, outline_quads
 from kb.pattern import GarmentFile
 
 INDIVIDUAL = NamedNode(OWL + "NamedIndividual")
@@ -30,7 +30,7 @@ def outfit_quads(outfit: Outfit, outline: bool = True) -> list[Quad]:
     ``outline``), ``isDressedAfter`` pairs and one ``g:OrderOverride`` node per overridden pattern pair."""
     quads = [q for gf in outfit.garments.values() for q in _file_quads(gf, outline)]
     node = instance("outfit", outfit.name)
-    add = _adder(quads)
+    add = adder(quads)
     add(node, TYPE, g("Outfit"))
     add(node, TYPE, INDIVIDUAL)
     add(node, LABEL, Literal(outfit.name))
@@ -49,15 +49,9 @@ def outfit_quads(outfit: Outfit, outline: bool = True) -> list[Quad]:
     return quads
 
 
-def _adder(quads: list[Quad]):
-    def add(s, p, o) -> None:
-        quads.append(Quad(s, p, o, Graphs.ASSERTED))
-    return add
-
-
 def _file_quads(gf: GarmentFile, outline: bool) -> list[Quad]:
     quads: list[Quad] = []
-    add = _adder(quads)
+    add = adder(quads)
     pattern_iri = pattern_iris(gf)
     for garment in gf.garments:
         node = instance(gf.source, garment.name)

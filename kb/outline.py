@@ -16,15 +16,21 @@ from kb.errors import InputError
 from kb.garmentcode import load_garment_file
 from kb.namespaces import LABEL, TYPE, Graphs, g
 from kb.pattern import GarmentFile
+from kb.store import GarmentStore
+
+
+def adder(quads: list[Quad]):
+    """``add(s, p, o)``: append the triple to ``quads`` in ``graph/asserted``."""
+    def add(s, p, o) -> None:
+        quads.append(Quad(s, p, o, Graphs.ASSERTED))
+    return add
 
 
 def outline_quads(gf: GarmentFile, patterns: dict[str, NamedNode], garment: NamedNode) -> list[Quad]:
     """The edges of the named panels (``<pattern>/edge/<i>``) and the file's stitches among them
     (``<garment>/seam/<k>``, ``k`` the stitch's position in the file); lengths in metres."""
     quads: list[Quad] = []
-
-    def add(s, p, o) -> None:
-        quads.append(Quad(s, p, o, Graphs.ASSERTED))
+    add = adder(quads)
 
     for name, pattern in patterns.items():
         panel = gf.panels[name]
@@ -60,7 +66,7 @@ SELECT ?garment ?path ?pattern ?label WHERE { GRAPH <%s> {
 } }""" % Graphs.ASSERTED.value
 
 
-def ensure_outlines(store, garments: Iterable[NamedNode] | None = None) -> int:
+def ensure_outlines(store: GarmentStore, garments: Iterable[NamedNode] | None = None) -> int:
     """Load the outline of each garment (every garment when None) whose patterns have no edges in the
     store, from its source file; return how many quads were added. A file that cannot be read, or no
     longer has a pattern, raises ``InputError`` naming garment and file, and nothing is written."""

@@ -156,45 +156,28 @@ def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRI
 
 
 @ti.kernel
-def _strain_limit(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, n_edges: ti.i32, max_stretch: ti.f32,
-                  dp: V3, hits: F1):
-    """Strain limiting (Provot 1995): the cloth edges (the first ``n_edges`` distance constraints)
-    longer than ``max_stretch`` times their rest length shortened to it, the ends sharing the
-    correction by inverse mass. The compliant XPBD sweeps alone let a seam that closes across the
-    body (sewn under load, ``_sew``) drag its panel's edges several times their length through a
-    limb, where the SDF pins their ends on either side (a shoulder seam wrapped under the arm)."""
+def _fit_lengths(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32, last: ti.i32, scale: ti.f32,
+                 longer_only: ti.template(), dp: V3, hits: F1):
+    """The distance constraints ``first``..``last`` projected each on its own (no mass splitting) to
+    ``scale`` times their rest length, the ends sharing the correction by inverse mass; with
+    ``longer_only`` only those longer than that are shortened. Two uses:
+
+    - the seams at their (ramped) rest length, once more after the sweeps, so that a seam under load holds;
+    - strain limiting (Provot 1995): the cloth edges at most ``max_stretch`` times their rest length.
+      The compliant XPBD sweeps alone let a seam that closes across the body drag its panel's edges
+      several times their length through a limb, where the SDF pins their ends on either side (a
+      shoulder seam wrapped under the arm)."""
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
         hits[i] = 0.0
-    for c in range(n_edges):
+    for c in range(first, last):
         ab = dist_idx[c]
         d = x[ab[0]] - x[ab[1]]
         length = d.norm()
-        limit = max_stretch * dist_rest[c]
+        target = scale * dist_rest[c]
         wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
-        if length > limit and wa + wb > 0.0:
-            corr = (length - limit) / (length * (wa + wb)) * d
-            ti.atomic_add(dp[ab[0]], -wa * corr)
-            ti.atomic_add(dp[ab[1]], wb * corr)
-            ti.atomic_add(hits[ab[0]], 1.0)
-            ti.atomic_add(hits[ab[1]], 1.0)
-
-
-@ti.kernel
-def _sew(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32, n_dist: ti.i32, seam_scale: ti.f32,
-         dp: V3, hits: F1):
-    """The seam constraints (``first``..``n_dist``) projected once more, each on its own (no mass
-    splitting with the cloth edges), so that a seam under load holds its (ramped) rest length."""
-    for i in range(x.shape[0]):
-        dp[i] = ti.math.vec3(0.0)
-        hits[i] = 0.0
-    for c in range(first, n_dist):
-        ab = dist_idx[c]
-        d = x[ab[0]] - x[ab[1]]
-        length = d.norm()
-        wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
-        if length > 1e-9 and wa + wb > 0.0:
-            corr = (length - dist_rest[c] * seam_scale) / (length * (wa + wb)) * d
+        if length > (target if ti.static(longer_only) else 1e-9) and wa + wb > 0.0:
+            corr = (length - target) / (length * (wa + wb)) * d
             ti.atomic_add(dp[ab[0]], -wa * corr)
             ti.atomic_add(dp[ab[1]], wb * corr)
             ti.atomic_add(hits[ab[0]], 1.0)
@@ -294,15 +277,15 @@ class ClothSolver:
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
                     apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
                                     m.sdf_origin, inv_h, m.thickness)
-            _strain_limit(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam,
-                          m.material.max_stretch, self.dp, self.hits)
+            _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, 0, m.n_dist - self.n_seam,
+                         m.material.max_stretch, True, self.dp, self.hits)
             apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
             _edge_contacts(state.x, m.inv_mass, m.dist_idx, m.n_dist - self.n_seam, m.sdf_values, m.sdf_origin,
                            inv_h, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
             apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
             if self.n_seam:
-                _sew(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist, scale,
-                     self.dp, self.hits)
+                _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist, scale,
+                             False, self.dp, self.hits)
                 apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h,
                                   m.thickness)
             for post in self.post_collision_passes:
