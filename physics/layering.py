@@ -41,47 +41,15 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
-from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of
+from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle
 from physics.cloth.solver import F1, GRID, I1, V3, ClothSolver, apply_corrections, body_distance
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 """Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
 
 
-@ti.func
-def closest_on_triangle(p, a, b, c):
-    """Barycentric coordinates of the point of triangle ``abc`` closest to ``p`` (Ericson 5.1.5)."""
-    ab, ac, ap = b - a, c - a, p - a
-    d1, d2 = ab.dot(ap), ac.dot(ap)
-    bp = p - b
-    d3, d4 = ab.dot(bp), ac.dot(bp)
-    cp = p - c
-    d5, d6 = ab.dot(cp), ac.dot(cp)
-    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
-    out = ti.math.vec3(0.0)
-    if d1 <= 0.0 and d2 <= 0.0:
-        out = ti.math.vec3(1.0, 0.0, 0.0)
-    elif d3 >= 0.0 and d4 <= d3:
-        out = ti.math.vec3(0.0, 1.0, 0.0)
-    elif d6 >= 0.0 and d5 <= d6:
-        out = ti.math.vec3(0.0, 0.0, 1.0)
-    elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-        s = d1 / (d1 - d3)
-        out = ti.math.vec3(1.0 - s, s, 0.0)
-    elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-        s = d2 / (d2 - d6)
-        out = ti.math.vec3(1.0 - s, 0.0, s)
-    elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
-        s = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        out = ti.math.vec3(0.0, 1.0 - s, s)
-    else:
-        den = 1.0 / (va + vb + vc)
-        out = ti.math.vec3(1.0 - (vb + vc) * den, vb * den, vc * den)
-    return out
-
-
 @ti.kernel
-def _find_features(x: V3, tri: I3, layer: I1, partner: I1, start: I1, count: I1, entries: I1,
+def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, count: I1, entries: I1,
                    inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
                    grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
@@ -99,9 +67,10 @@ def _find_features(x: V3, tri: I3, layer: I1, partner: I1, start: I1, count: I1,
                         continue  # no centroid there is near enough for its triangle to reach p
                     h = bucket_of(c, size)
                     for k in range(start[h], start[h] + count[h]):
+                        if tri_layer[entries[k]] == li:
+                            continue
                         ids = tri[entries[k]]
-                        if layer[ids[0]] == li or ids[0] == i or ids[1] == i or ids[2] == i \
-                                or ids[0] == partner[i] or ids[1] == partner[i] or ids[2] == partner[i]:
+                        if (ids == i).any() or (ids == partner[i]).any():
                             continue
                         b = closest_on_triangle(p, x[ids[0]], x[ids[1]], x[ids[2]])
                         d = (p - (b[0] * x[ids[0]] + b[1] * x[ids[1]] + b[2] * x[ids[2]])).norm()
@@ -191,7 +160,7 @@ class SemanticLayering:
         hashed.build(state.x)  # the contacts are done with it (and its dp / hits) for this substep
         rings = math.ceil((self.radius + hashed.reach) * hashed.inv_cell)
         inv_h = 1.0 / m.sdf_spacing
-        _find_features(state.x, m.tri, m.layer, m.partner, hashed.start, hashed.count, hashed.entries,
+        _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.count, hashed.entries,
                        hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness,
                        m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,

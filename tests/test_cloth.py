@@ -122,6 +122,33 @@ def test_outline_edges_passing_through_each_other_are_pushed_back(sphere):
         SpatialHash(model, edge_edge="some")
 
 
+def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
+    """Two crumpled cloths, 2 mm apart: moved by less than the slack, the contacts from the kept
+    candidates are those of a fresh search; moved by more, the candidates are found anew."""
+    rng = np.random.default_rng(7)
+    lower, t = square(12, 0.12, 0.3)
+    upper = lower + [0.003, 0.002, 0.004]
+    v = np.vstack([lower, upper])
+    v[:, 1] += 0.004 * np.sin(40 * v[:, 0]) * np.cos(30 * v[:, 2])
+    model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), np.repeat([0, 1], len(lower)),
+                       np.zeros(len(v)), sphere)
+    state = ClothState(model)
+    kept = SpatialHash(model)
+    kept.contacts(state.x, state.x_prev, friction=0.3)
+    for step, moved in enumerate((0.45, 0.45, 1.5)):  # in slacks: 0.9 of it in all, then past it
+        x = state.positions()
+        move = rng.normal(size=x.shape)
+        move *= moved * kept.near_slack / np.linalg.norm(move, axis=1, keepdims=True)
+        state.x.from_numpy((x + move).astype(np.float32))
+        kept.contacts(state.x, state.x_prev, friction=0.3)
+        fresh = SpatialHash(model)
+        fresh.contacts(state.x, state.x_prev, friction=0.3)
+        assert kept.rebuilds == (1 if step < 2 else 2)
+        assert fresh.hits.to_numpy().sum() > 100
+        np.testing.assert_array_equal(kept.hits.to_numpy(), fresh.hits.to_numpy())
+        np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)
+
+
 def test_a_blown_up_triangle_is_left_out_with_one_warning_per_step(sphere):
     vertices, triangles = square(3, 0.1, 0.3)
     model = ClothModel(vertices, triangles, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere)

@@ -19,19 +19,21 @@ only by these.
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
 
-- Contacts: each pass bins the vertices at the current positions (one entry each, with its cell's
-  exact key, so that cells sharing a bucket stay apart); each triangle then checks the vertices of
-  the cells its box, grown by the contact band ``max(thickness, depth)``, overlaps. Every pair within
-  the band is seen exactly once.
-- Edge contacts: each pass lists the checked edges (``edge_edge="outline"``: the panels' outline
-  edges, seams and hems; ``"all"``: every edge) in each cell of their box, with the cell's key, in a
-  grid of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed
-  edges of the cells its box, grown by the band, overlaps. A pair is taken once: in the one cell
-  holding the low corner of the overlap of the two boxes (the querying one grown), and by the lower
-  edge when both are listed. An outline edge is thus checked against every edge: a crossing of two
-  outlines, or of an outline with the inside of a panel, is seen; two panels' insides that cross
-  edge through edge (no vertex near the other's triangles) are not, unless ``"all"`` (some 3 times
-  the cost of the vertex–triangle contacts).
+- Candidates: the vertices are binned (one entry each, with its cell's exact key, so that cells
+  sharing a bucket stay apart); each triangle then lists the vertices within ``near_reach`` of it, the
+  contact band ``max(thickness, depth)`` plus twice ``near_slack``, from the cells its grown box
+  overlaps; each edge likewise lists the checked edges within it (below). The lists hold until a
+  vertex has moved more than ``near_slack`` since they were made: until then no pair can come within
+  the band unlisted, so every contact pass checks only the listed pairs.
+- Edge candidates: the checked edges (``edge_edge="outline"``: the panels' outline edges, seams and
+  hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key, in a grid
+  of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed edges of
+  the cells its grown box overlaps. A pair is taken once: in the one cell holding the low corner of
+  the overlap of the two boxes (the querying one grown), and by the lower edge when both are listed.
+  An outline edge is thus checked against every edge: a crossing of two outlines, or of an outline
+  with the inside of a panel, is seen; two panels' insides that cross edge through edge (no vertex
+  near the other's triangles) are not, unless ``"all"`` (some 3 times the cost of the vertex–triangle
+  contacts).
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
   by ``slack`` metres, overlaps. The lists are rebuilt only once a vertex has moved more than
   ``slack`` since the last build, so a listed triangle always lies within the cells that list it.
@@ -61,6 +63,8 @@ MAX_SPAN = 256
 """Cells along an axis beyond which a triangle's box is left out (it blew up)."""
 EDGE_MODES = (False, None, "outline", "all")
 """``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges or of all edges."""
+NEAR_SLACK = 0.5
+"""How far the vertices may move, in cloth thicknesses, before the contact candidates are found anew."""
 EDGE_CELLS = 2.0
 """The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
 the lookups few."""
@@ -168,19 +172,87 @@ def _moved(x: V3, x_build: V3) -> ti.f32:
     return most
 
 
+@ti.func
+def closest_on_triangle(p, a, b, c):
+    """Barycentric coordinates of the point of triangle ``abc`` closest to ``p`` (Ericson 5.1.5)."""
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = ab.dot(ap), ac.dot(ap)
+    bp = p - b
+    d3, d4 = ab.dot(bp), ac.dot(bp)
+    cp = p - c
+    d5, d6 = ab.dot(cp), ac.dot(cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    out = ti.math.vec3(0.0)
+    if d1 <= 0.0 and d2 <= 0.0:
+        out = ti.math.vec3(1.0, 0.0, 0.0)
+    elif d3 >= 0.0 and d4 <= d3:
+        out = ti.math.vec3(0.0, 1.0, 0.0)
+    elif d6 >= 0.0 and d5 <= d6:
+        out = ti.math.vec3(0.0, 0.0, 1.0)
+    elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        s = d1 / (d1 - d3)
+        out = ti.math.vec3(1.0 - s, s, 0.0)
+    elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        s = d2 / (d2 - d6)
+        out = ti.math.vec3(1.0 - s, 0.0, s)
+    elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        s = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        out = ti.math.vec3(0.0, 1.0 - s, s)
+    else:
+        den = 1.0 / (va + vb + vc)
+        out = ti.math.vec3(1.0 - (vb + vc) * den, vb * den, vc * den)
+    return out
+
+
 @ti.kernel
-def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32,
-              start: I1, count: I1, ids: I1, keys: L1, thickness: ti.f32, depth: ti.f32, friction: ti.f32,
-              dp: V3, hits: F1, left_out: I1):
-    """Sum the corrections of the binned vertices' contacts into ``dp`` / ``hits``; count the
-    triangles left out into ``left_out[0]``."""
+def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, count: I1, ids: I1,
+                    keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+    """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
+    (vertex, triangle) into ``pairs`` while there is room; returns how many there are. Triangles left out
+    are counted into ``left_out[0]``."""
     size = count.shape[0]
+    n_pairs[0] = 0
+    for f in range(n_tri):
+        t = tri[f]
+        lo, hi, ok = cells_of(x, t, reach, inv_cell)
+        if not ok:
+            ti.atomic_add(left_out[0], 1)
+            continue
+        a, b, c = x[t[0]], x[t[1]], x[t[2]]
+        box_lo, box_hi = ti.min(a, b, c) - reach, ti.max(a, b, c) + reach
+        nrm = ti.math.cross(b - a, c - a)
+        nrm /= ti.max(nrm.norm(), 1e-30)  # a degenerate triangle's plane test passes all
+        for cx in range(lo[0], hi[0] + 1):
+            for cy in range(lo[1], hi[1] + 1):
+                for cz in range(lo[2], hi[2] + 1):
+                    cell = ti.math.ivec3(cx, cy, cz)
+                    key, h = key_of(cell), bucket_of(cell, size)
+                    for k in range(start[h], start[h] + count[h]):
+                        i = ids[k]
+                        j = partner[i]
+                        if keys[k] != key or (t == i).any() or (t == j).any():
+                            continue
+                        p = x[i]
+                        if (p < box_lo).any() or (p > box_hi).any() or ti.abs((p - a).dot(nrm)) > reach:
+                            continue
+                        w = closest_on_triangle(p, a, b, c)
+                        if not (p - (w[0] * a + w[1] * b + w[2] * c)).norm() > reach:  # NaN: degenerate, kept
+                            q = ti.atomic_add(n_pairs[0], 1)
+                            if q < pairs.shape[0]:
+                                pairs[q] = ti.math.ivec2(i, f)
+    return n_pairs[0]
+
+
+@ti.kernel
+def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
+              depth: ti.f32, friction: ti.f32, dp: V3, hits: F1):
+    """Sum the corrections of the candidate (vertex, triangle) pairs' contacts into ``dp`` / ``hits``."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
         hits[i] = 0.0
-    for f in range(n_tri):
-        t = tri[f]
+    for q in range(n_pairs):
+        i, t = pairs[q][0], tri[pairs[q][1]]
         a, b, c = x[t[0]], x[t[1]], x[t[2]]
         a0, b0, c0 = x_prev[t[0]], x_prev[t[1]], x_prev[t[2]]
         v0, v1 = b - a, c - a
@@ -190,54 +262,38 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, n_tri: ti.i32, partner: 
         if den < 1e-24 or nrm0.norm() < 1e-12:
             continue
         nrm = ti.math.cross(v0, v1) / ti.sqrt(den)
-        wa, wb, wc = inv_mass[t[0]], inv_mass[t[1]], inv_mass[t[2]]
-        lo, hi, ok = cells_of(x, t, band, inv_cell)
-        if not ok:
-            ti.atomic_add(left_out[0], 1)
+        p = x[i]
+        v2 = p - a
+        d20, d21 = v2.dot(v0), v2.dot(v1)
+        bb, bc = d11 * d20 - d01 * d21, d00 * d21 - d01 * d20  # barycentrics of p's projection × den
+        s = v2.dot(nrm)  # signed distance to the triangle's plane
+        if bb < 0.0 or bc < 0.0 or bb + bc > den or ti.abs(s) > band:
             continue
-        for cx in range(lo[0], hi[0] + 1):
-            for cy in range(lo[1], hi[1] + 1):
-                for cz in range(lo[2], hi[2] + 1):
-                    cell = ti.math.ivec3(cx, cy, cz)
-                    key, h = key_of(cell), bucket_of(cell, size)
-                    for k in range(start[h], start[h] + count[h]):
-                        i = ids[k]
-                        if keys[k] != key or i == t[0] or i == t[1] or i == t[2]:
-                            continue
-                        p = x[i]
-                        v2 = p - a
-                        d20, d21 = v2.dot(v0), v2.dot(v1)
-                        bb, bc = d11 * d20 - d01 * d21, d00 * d21 - d01 * d20  # barycentrics of p's projection × den
-                        s = v2.dot(nrm)  # signed distance to the triangle's plane
-                        if bb < 0.0 or bc < 0.0 or bb + bc > den or ti.abs(s) > band:
-                            continue
-                        j = partner[i]
-                        if j == t[0] or j == t[1] or j == t[2]:
-                            continue
-                        p0 = x_prev[i]
-                        side = 1.0 if (p0 - a0).dot(nrm0) >= 0.0 else -1.0
-                        d = side * s
-                        if d >= thickness or d < -depth:
-                            continue
-                        bb, bc = bb / den, bc / den
-                        ba = 1.0 - bb - bc
-                        gap = thickness - d
-                        # friction: cancel the relative tangential motion, up to friction * gap
-                        rel = (p - p0) - (ba * (a - a0) + bb * (b - b0) + bc * (c - c0))
-                        tang = rel - rel.dot(nrm) * nrm
-                        tl = tang.norm()
-                        corr = side * gap * nrm
-                        if tl > 1e-12:
-                            corr -= tang * ti.min(1.0, friction * gap / tl)
-                        push = corr / (inv_mass[i] + ba * ba * wa + bb * bb * wb + bc * bc * wc)
-                        ti.atomic_add(dp[i], inv_mass[i] * push)
-                        ti.atomic_add(dp[t[0]], -ba * wa * push)
-                        ti.atomic_add(dp[t[1]], -bb * wb * push)
-                        ti.atomic_add(dp[t[2]], -bc * wc * push)
-                        ti.atomic_add(hits[i], 1.0)
-                        ti.atomic_add(hits[t[0]], 1.0)
-                        ti.atomic_add(hits[t[1]], 1.0)
-                        ti.atomic_add(hits[t[2]], 1.0)
+        p0 = x_prev[i]
+        side = 1.0 if (p0 - a0).dot(nrm0) >= 0.0 else -1.0
+        d = side * s
+        if d >= thickness or d < -depth:
+            continue
+        bb, bc = bb / den, bc / den
+        ba = 1.0 - bb - bc
+        gap = thickness - d
+        # friction: cancel the relative tangential motion, up to friction * gap
+        rel = (p - p0) - (ba * (a - a0) + bb * (b - b0) + bc * (c - c0))
+        tang = rel - rel.dot(nrm) * nrm
+        tl = tang.norm()
+        corr = side * gap * nrm
+        if tl > 1e-12:
+            corr -= tang * ti.min(1.0, friction * gap / tl)
+        wa, wb, wc = inv_mass[t[0]], inv_mass[t[1]], inv_mass[t[2]]
+        push = corr / (inv_mass[i] + ba * ba * wa + bb * bb * wb + bc * bc * wc)
+        ti.atomic_add(dp[i], inv_mass[i] * push)
+        ti.atomic_add(dp[t[0]], -ba * wa * push)
+        ti.atomic_add(dp[t[1]], -bb * wb * push)
+        ti.atomic_add(dp[t[2]], -bc * wc * push)
+        ti.atomic_add(hits[i], 1.0)
+        ti.atomic_add(hits[t[0]], 1.0)
+        ti.atomic_add(hits[t[1]], 1.0)
+        ti.atomic_add(hits[t[2]], 1.0)
 
 
 @ti.func
@@ -342,24 +398,22 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
 
 
 @ti.kernel
-def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1,
-                inv_cell: ti.f32, start: I1, count: I1, ids: I1, keys: L1, thickness: ti.f32, depth: ti.f32,
-                friction: ti.f32, dp: V3, hits: F1, left_out: I1):
-    """Add the contacts of each edge with the binned (``checked``) edges to ``dp`` / ``hits``; count
-    the edges left out into ``left_out[1]``. A pair of two checked edges is taken by the lower one, and
-    each pair in the one cell holding the low corner of the overlap of the querying edge's box grown by
-    the band and the binned one's box."""
+def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
+                count: I1, ids: I1, keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+    """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
+    (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
+    edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
+    of the querying edge's box grown by ``reach`` and the binned one's box. Edges left out are counted
+    into ``left_out[1]``."""
     size = count.shape[0]
-    band = ti.max(thickness, depth)
+    n_pairs[0] = 0
     for e in range(n_edge):
         ab = edge[e]
         pa, pb = x[ab[0]], x[ab[1]]
         lo, hi = ti.min(pa, pb), ti.max(pa, pb)
-        clo, chi, ok = box_cells(lo, hi, band, inv_cell)
+        clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
         if not ok:
             ti.atomic_add(left_out[1], 1)
-            continue
-        if (pb - pa).norm() < 1e-8:
             continue
         ja, jb, mine = partner[ab[0]], partner[ab[1]], checked[e]
         for cx in range(clo[0], chi[0] + 1):
@@ -374,12 +428,27 @@ def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, n_edge: ti.i32, chec
                         cd = edge[f]
                         pc, pd = x[cd[0]], x[cd[1]]
                         lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
-                        if (lo2 > hi + band).any() or (lo - band > hi2).any() \
-                                or (ti.cast(ti.floor(ti.max(lo - band, lo2) * inv_cell), ti.i32) != cell).any():
+                        if (lo2 > hi + reach).any() or (lo - reach > hi2).any() \
+                                or (ti.cast(ti.floor(ti.max(lo - reach, lo2) * inv_cell), ti.i32) != cell).any():
                             continue
-                        if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner) or (pd - pc).norm() < 1e-8:
+                        if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
                             continue
-                        _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, dp, hits)
+                        st = closest_on_segments(pa, pb, pc, pd)
+                        if not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach:  # NaN kept
+                            q = ti.atomic_add(n_pairs[0], 1)
+                            if q < pairs.shape[0]:
+                                pairs[q] = ti.math.ivec2(e, f)
+    return n_pairs[0]
+
+
+@ti.kernel
+def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
+                depth: ti.f32, friction: ti.f32, dp: V3, hits: F1):
+    """Add the contacts of the candidate (edge, edge) pairs to ``dp`` / ``hits``."""
+    for q in range(n_pairs):
+        ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
+        if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
+            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, dp, hits)
 
 
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
@@ -390,17 +459,36 @@ def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
     return start, ti.ndarray(ti.i32, shape=size), ti.ndarray(ti.i32, shape=size)
 
 
+class _Pairs:
+    """A list of candidate pairs that grows to hold what a search finds."""
+
+    def __init__(self, capacity: int):
+        self.pairs = ti.Vector.ndarray(2, ti.i32, shape=max(capacity, 1))
+        self.counter = ti.ndarray(ti.i32, shape=1)
+        self.n = 0
+
+    def find(self, search, *args) -> None:
+        """Run ``search(*args, pairs, counter)`` (a ``_near_*`` kernel), again in a larger list if it did
+        not hold them."""
+        self.n = int(search(*args, self.pairs, self.counter))
+        if self.n > self.pairs.shape[0]:
+            self.pairs = ti.Vector.ndarray(2, ti.i32, shape=int(1.5 * self.n))
+            self.n = int(search(*args, self.pairs, self.counter))
+
+
 class SpatialHash:
     """Vertex–triangle and edge–edge contacts and triangle features of one model (module docstring).
 
     ``depth`` (m): how far past a triangle a vertex still counts as in contact (the most it crosses
-    in a substep), the cloth thickness. ``cell`` (m): the median triangle box side plus twice the
-    contact band. ``slack`` (m): how far the vertices may move before the feature lists are rebuilt.
-    For the feature lists ``start`` / ``count`` / ``entries`` (triangle ids per bucket, cells sharing
-    a bucket mixed) ``reach`` (m) is how far a listed triangle may extend beyond the cells that list
-    it: 0, every cell its box overlaps lists it. ``edge_edge`` (one of ``EDGE_MODES``): which edges
-    the edge–edge contacts check (module docstring); the cloth edges are the first
-    ``len(model.edges)`` distance constraints of ``model.dist_idx``.
+    in a substep), the cloth thickness. ``near_slack`` (m): how far the vertices may move before the
+    contact candidates are found anew; they are the pairs within ``near_reach``, the contact band plus
+    twice that. ``cell`` (m): the median triangle box side plus twice the contact band. ``slack`` (m): how
+    far the vertices may move before the feature lists are rebuilt. For the feature lists ``start`` /
+    ``count`` / ``entries`` (triangle ids per bucket, cells sharing a bucket mixed) ``reach`` (m) is how
+    far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
+    it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
+    docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
+    ``model.dist_idx``. ``rebuilds`` counts the candidate searches.
     """
 
     def __init__(self, model: ClothModel, edge_edge: str | None = "outline"):
@@ -408,6 +496,8 @@ class SpatialHash:
         x, t = model.vertices, model.triangles
         self.depth = model.thickness
         self.slack = model.thickness
+        self.near_slack = NEAR_SLACK * model.thickness
+        self.near_reach = max(model.thickness, self.depth) + 2.0 * self.near_slack
         side = (x[t].max(axis=1) - x[t].min(axis=1)).max(axis=1) if len(t) else np.zeros(1)
         self.cell = float(np.median(side)) + 2.0 * max(model.thickness, self.depth)
         self.inv_cell = 1.0 / self.cell
@@ -418,11 +508,14 @@ class SpatialHash:
         self.built = False
         self.v_start, self.v_count, self.v_cursor = _table(model.n)
         self.v_ids, self.v_keys = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i64, shape=model.n)
+        self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
+        self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
+        self.rebuilds = 0
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.hits = ti.ndarray(ti.f32, shape=model.n)
         self.left_out = ti.ndarray(ti.i32, shape=2)
-        """Triangles and edges left out of the contact passes since the last ``check``, counted on
-        the device so that a pass does not wait for it."""
+        """Triangles and edges left out of the candidate searches since the last ``check``, counted on
+        the device so that a search does not wait for it."""
         self.left_out.fill(0)
         if edge_edge not in EDGE_MODES:
             raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
@@ -459,11 +552,27 @@ class SpatialHash:
         ``friction`` is the Coulomb coefficient (apply it once per substep, the motion is since ``x_prev``).
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
+        self._find_near(x)
+        vt = self.near["triangles"]
+        _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, self.dp,
+                  self.hits)
+        ee = self.near["edges"]
+        if edges and ee.n:
+            _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, ee.pairs, ee.n, m.thickness, self.depth, friction,
+                        self.dp, self.hits)
+
+    def _find_near(self, x: ti.Ndarray) -> None:
+        """Find the contact candidates at ``x`` anew, unless no vertex has moved more than ``near_slack``
+        since they were found."""
+        if self.rebuilds and _moved(x, self.x_near) <= self.near_slack:
+            return
+        m = self.model
+        self.rebuilds += 1
+        self.x_near.copy_from(x)
         _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids, self.v_keys)
-        _contacts(x, x_prev, m.inv_mass, m.tri, len(m.triangles), m.partner, self.inv_cell, self.v_start,
-                  self.v_count, self.v_ids, self.v_keys, m.thickness, self.depth, friction, self.dp, self.hits,
-                  self.left_out)
-        if edges and self.n_edge and self.n_check:
+        self.near["triangles"].find(_near_triangles, x, m.tri, len(m.triangles), m.partner, self.inv_cell,
+                                    self.v_start, self.v_count, self.v_ids, self.v_keys, self.near_reach, self.left_out)
+        if self.n_edge and self.n_check:
             args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start, self.e_count,
                     self.e_cursor)
             needed = int(_list_edges(*args, self.e_ids, self.e_keys, False))
@@ -471,9 +580,9 @@ class SpatialHash:
                 self.e_ids = ti.ndarray(ti.i32, shape=int(1.25 * needed))
                 self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
             _list_edges(*args, self.e_ids, self.e_keys, True)
-            _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, self.n_edge, self.e_checked, m.partner, self.e_inv_cell,
-                        self.e_start, self.e_count, self.e_ids, self.e_keys, m.thickness, self.depth, friction,
-                        self.dp, self.hits, self.left_out)
+            self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner,
+                                    self.e_inv_cell, self.e_start, self.e_count, self.e_ids, self.e_keys,
+                                    self.near_reach, self.left_out)
 
     def check(self) -> None:
         """Warn about the triangles and edges the contact passes left out since the last check (once

@@ -159,6 +159,8 @@ class ClothModel:
         self.tri = _ndarray(self.triangles, ti.i32, vec=3)
         self.partner = _ndarray(partner, ti.i32)
         self.layer = _ndarray(np.zeros(n, dtype=i32), ti.i32)
+        self.tri_layer = _ndarray(np.zeros(len(self.triangles), dtype=i32), ti.i32)
+        """Each triangle's layer: that of its first vertex (a triangle lies within one pattern)."""
         self.garment = _ndarray(self.garment_id, ti.i32)
         self.set_layer(layer)
 
@@ -191,6 +193,8 @@ class ClothModel:
         if layer.shape != (self.n,):
             raise InputError(f"layer needs one entry per vertex ({self.n}), got shape {layer.shape}")
         self.layer.from_numpy(layer)
+        if len(self.triangles):
+            self.tri_layer.from_numpy(layer[self.triangles[:, 0]])
 
     def layers(self) -> np.ndarray:
         """The current per-vertex layer numbers."""

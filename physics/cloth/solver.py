@@ -4,8 +4,8 @@ Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps ove
 constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
 ``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
 the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
-found through the spatial hash (the vertices binned anew for each pass; the edge–edge contacts in the
-last sweep only, with the friction); then the cloth edges' strain limited to the material's
+found through the spatial hash (its candidate pairs found anew once a vertex has moved past their
+slack; the edge–edge contacts in the last sweep only, with the friction); then the cloth edges' strain limited to the material's
 ``max_stretch``; then the edges' midpoints kept out of the body (an edge across a concave part, its
 ends outside); then the seams projected once more on their own, without mass splitting, so that a seam
 under load holds; then the ``post_collision_passes`` (the hook for the semantic layering); then Coulomb
