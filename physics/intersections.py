@@ -66,14 +66,17 @@ def cloth_intersections(positions: np.ndarray, triangles: np.ndarray, garment_id
 
 
 def layer_violation_pct(positions: np.ndarray, triangles: np.ndarray, layer: np.ndarray, sdf: SDF,
-                        radius: float, thickness: float) -> float:
+                        radius: float, thickness: float, seam_partner: np.ndarray | None = None) -> float:
     """The share (%) of the vertices above the innermost layer that lie closer to the body than
     the nearest lower-layer surface within ``radius`` metres.
 
     A vertex ``v`` is wrong when ``d(v) < d(v_s) + thickness / 2``: ``v_s`` is the closest point
     on a triangle of a lower layer (a triangle has its first vertex's layer), ``d`` the body's
     signed distance, and ``thickness`` (m) the cloth's, so ``v`` is inside or under the lower
-    cloth's outer face. Vertices with no lower-layer surface within ``radius`` are right.
+    cloth's outer face. Vertices with no lower-layer surface within ``radius`` are right. With
+    ``seam_partner`` ((n,) the vertex each is sewn to, -1 for none) a triangle holding ``v``'s partner
+    is no ``v_s``: a pattern sewn onto a lower layer (a collar on a neckline) meets it at the seam,
+    as the layering pass and the contacts let it.
     """
     x = np.asarray(positions, dtype=np.float64)
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
@@ -91,9 +94,12 @@ def layer_violation_pct(positions: np.ndarray, triangles: np.ndarray, layer: np.
         vertices = np.flatnonzero(layer == level)
         near = cKDTree(corners.mean(axis=1)).query_ball_point(x[vertices], radius + _reach(corners))
         rows = np.repeat(np.arange(len(vertices)), [len(n) for n in near])
+        cand = np.concatenate(near).astype(np.int64) if len(rows) else rows
+        if seam_partner is not None:
+            keep = ~(t[below[cand]] == np.asarray(seam_partner)[vertices[rows]][:, None]).any(axis=1)
+            rows, cand = rows[keep], cand[keep]
         if len(rows) == 0:
             continue
-        cand = np.concatenate(near).astype(np.int64)
         closest = trimesh.triangles.closest_point(corners[cand], x[vertices[rows]])
         dist = np.linalg.norm(closest - x[vertices[rows]], axis=1)
         # the nearest candidate per vertex: sort by (vertex, distance), keep each vertex's first

@@ -90,7 +90,7 @@ def layering_metrics(model: ClothModel, positions: np.ndarray) -> dict[str, floa
     layering pass's radius) and intersecting triangle pairs between garments."""
     radius = 2.5 * model.thickness
     return {"layer_violation_pct": layer_violation_pct(positions, model.triangles, model.layers(), model.sdf,
-                                                       radius, model.thickness),
+                                                       radius, model.thickness, model.seam_partner),
             "cloth_intersections": cloth_intersections(positions, model.triangles, model.garment_id)}
 
 

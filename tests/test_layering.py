@@ -137,3 +137,19 @@ def test_violation_counts_higher_vertices_under_a_lower_surface(sphere):
     assert layer_violation_pct(np.vstack([upper, lower]), t2, layer, sphere, 0.01, THICKNESS) == 100.0
     far = np.vstack([lower, upper + [0, 0.05, 0]])  # no lower surface within the radius
     assert layer_violation_pct(far, t2, layer, sphere, 0.01, THICKNESS) == 0.0
+
+
+def test_violation_leaves_out_the_lower_pattern_a_vertex_is_sewn_to(sphere):
+    """A collar sewn onto a neckline meets it at the seam: the seam row is not counted as under it,
+    while the rest of a collar lying under the neckline still is."""
+    lower, t = square(5, 0.04, RADIUS + 0.01)
+    upper = lower + [0.0, -0.002, 0.0]  # 2 mm under the lower cloth, all of it
+    t2 = np.vstack([t, t + 25])
+    layer = np.repeat([0, 1], 25)
+    partner = np.full(50, -1)
+    seam = np.arange(5) * 5  # one row of the upper cloth sewn to the same row below
+    partner[25 + seam], partner[seam] = seam, 25 + seam
+    x = np.vstack([lower, upper])
+    x[25 + seam] = lower[seam]
+    assert layer_violation_pct(x, t2, layer, sphere, 0.005, THICKNESS) == 100.0
+    assert layer_violation_pct(x, t2, layer, sphere, 0.005, THICKNESS, partner) == 80.0
