@@ -41,8 +41,9 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
+from physics.cloth.body_field import GRID, body_distance
 from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle
-from physics.cloth.solver import F1, GRID, I1, V3, ClothSolver, apply_corrections, body_distance
+from physics.cloth.solver import F1, I1, V3, ClothSolver, apply_corrections
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 """Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
@@ -50,10 +51,10 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 
 @ti.kernel
 def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, count: I1, entries: I1,
-                   inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
+                   inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32, max_move: ti.f32,
                    grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
-    the signed move (m, + = away from the body) that would put ``v`` on its side of it."""
+    the signed move (m, + = away from the body, at most ``max_move``) toward putting ``v`` on its side of it."""
     size, cell = count.shape[0], 1.0 / inv_cell
     for i in range(x.shape[0]):
         p, home, li = x[i], cell_of(x[i], inv_cell), layer[i]
@@ -83,9 +84,9 @@ def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start:
             dv = body_distance(grid, origin, inv_h, p).w
             dq = body_distance(grid, origin, inv_h, q).w
             if li < layer[ids[0]] and dv > dq - thickness:
-                shift[i] = dq - thickness - dv
+                shift[i] = ti.max(dq - thickness - dv, -max_move)
             elif li > layer[ids[0]] and dv < dq + thickness:
-                shift[i] = dq + thickness - dv
+                shift[i] = ti.min(dq + thickness - dv, max_move)
 
 
 @ti.kernel
@@ -128,21 +129,30 @@ class SemanticLayering:
             model's thickness).
         mode: "vertex", "feature" or "both": what moves to correct a wrong layering (module docstring).
         every: run on every ``every``-th substep.
+        clean_every: while the last run found no wrong layering, run on every ``clean_every``-th
+            substep instead (default ``every``); a wrong layering found brings back ``every``.
 
-    After each run ``corrected`` holds the number of vertices found in a wrong layering.
+    ``max_move`` (m, settable; default no limit, the paper's) is the most a run moves a vertex. With
+    the contacts' layered sides on (``SpatialHash.layered``), a limit within their depth undoes a wrong
+    layering over several runs that the contacts follow, carrying the neighbouring cloth along rather
+    than letting an edge jump through it. After each run ``corrected`` holds the number of vertices
+    found in a wrong layering.
     """
 
-    def __init__(self, model: ClothModel, radius: float | None = None, mode: str = "vertex", every: int = 1):
+    def __init__(self, model: ClothModel, radius: float | None = None, mode: str = "vertex", every: int = 1,
+                 clean_every: int | None = None):
         if mode not in MODES:
             raise InputError(f"unknown layering mode {mode!r}; use one of {', '.join(MODES)}")
         self.radius = 2.5 * model.thickness if radius is None else float(radius)
         if self.radius <= 0:
             raise InputError(f"layering radius must be positive, got {self.radius}")
-        if int(every) < 1:
-            raise InputError(f"layering 'every' must be at least 1, got {every}")
-        self.model, self.mode, self.every = model, mode, int(every)
+        clean_every = every if clean_every is None else clean_every
+        if int(every) < 1 or int(clean_every) < 1:
+            raise InputError(f"layering 'every' and 'clean_every' must be at least 1, got {every}, {clean_every}")
+        self.model, self.mode, self.every, self.clean_every = model, mode, int(every), int(clean_every)
         self.corrected = 0
-        self._calls = 0
+        self.max_move = math.inf
+        self._wait = 0
         self._hash: SpatialHash | None = None
         self.feature = ti.ndarray(ti.i32, shape=model.n)
         self.bary = ti.Vector.ndarray(3, ti.f32, shape=model.n)
@@ -150,8 +160,8 @@ class SemanticLayering:
 
     def __call__(self, solver: ClothSolver, state: ClothState) -> None:
         """Check and correct the layering of ``state`` (called by the solver every substep)."""
-        self._calls += 1
-        if (self._calls - 1) % self.every:
+        if self._wait:
+            self._wait -= 1
             return
         m = self.model
         if solver.model is not m:
@@ -161,13 +171,14 @@ class SemanticLayering:
         rings = math.ceil((self.radius + hashed.reach) * hashed.inv_cell)
         inv_h = 1.0 / m.sdf_spacing
         _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.count, hashed.entries,
-                       hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness,
+                       hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
                        m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], m.sdf_values, m.sdf_origin, inv_h, hashed.dp, hashed.hits)
         if self.corrected:
             apply_corrections(state.x, hashed.dp, hashed.hits, solver.push, m.sdf_values, m.sdf_origin,
                             inv_h, m.thickness)
+        self._wait = (self.every if self.corrected else self.clean_every) - 1
 
     def _own_hash(self) -> SpatialHash:
         """A hash for solvers that run without cloth contacts."""

@@ -156,6 +156,18 @@ def dressed_garments(outfit: Outfit, spec: str, grade: bool = True) -> tuple[dic
     return garments, graded
 
 
+def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray) -> None:
+    """The dressing order changed: new layers, and the contacts between layers take their side from
+    them (the sides the cloth had are the old order's), so the layering pass moves the cloth at most
+    half a thickness per run, for the contacts to follow."""
+    model.set_layer(layer)
+    if solver.hash is not None:
+        solver.hash.layered = True
+        for check in solver.post_collision_passes:
+            if isinstance(check, SemanticLayering):
+                check.max_move = 0.5 * model.thickness
+
+
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
           semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
@@ -169,7 +181,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     graded to the body (``dressed_garments``). Garments are meshed at ``edge_length`` metres,
     pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
     per step of 1/60 s;
-    ``semantic`` adds the semantic layering pass. An outfit's ``switch`` recomputes the layers for
+    ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
+    while it finds the layering clean). An outfit's ``switch`` recomputes the layers for
     its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
     recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
     ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments
@@ -193,7 +206,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
                        cloth.layer(layers), sdf, material=fabric, rest=cloth.rest,
                        thickness=thickness(edge_length), name=outfit.path)
     layered = semantic and len(np.unique(model.layers())) > 1  # one layer: nothing to order
-    passes = [SemanticLayering(model, every=layering_every)] if layered else []
+    passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every)] if layered else []
     solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
                          self_collision=self_collision, post_collision_passes=passes)
     state = ClothState(model)
@@ -211,7 +224,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     if outfit.switch is not None:
         switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
         after = cloth.layer(outfit_layers(switched))  # checked before the run
-        events.append((outfit.switch.at_step, lambda: model.set_layer(after)))
+        events.append((outfit.switch.at_step, lambda: _switch_layers(model, solver, after)))
     wall = 0.0
     for at, event in sorted(events, key=lambda e: e[0]):
         if at >= max_steps:

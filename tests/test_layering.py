@@ -98,6 +98,55 @@ def test_set_layer_mid_run_reorders_within_bounded_steps(sphere):
     assert (radial_gap(model, state.positions()) < -0.5 * THICKNESS).all()  # layer 0's cloth now outside
 
 
+def test_pass_runs_less_often_while_the_layering_is_clean(sphere):
+    lower, t = square(5, 0.04, RADIUS + 0.01)
+    upper, _ = square(5, 0.04, RADIUS + 0.014)
+    v, layer = np.vstack([lower, upper]), np.repeat([0, 1], 25)
+    model = ClothModel(v, np.vstack([t, t + 25]), np.zeros((0, 2)), layer, layer, sphere, thickness=THICKNESS)
+    state = ClothState(model)
+    solver = ClothSolver(model, self_collision=False)
+    check = SemanticLayering(model, radius=0.01, every=1, clean_every=3)
+    found = []
+    for call in range(4):
+        if call == 1:
+            model.set_layer(1 - layer)  # wrong from here on; the pass waits out its clean interval
+        check(solver, state)
+        found.append(check.corrected > 0)
+    assert found == [False, False, False, True]
+
+
+def test_a_run_moves_no_vertex_more_than_max_move(sphere):
+    lower, t = square(5, 0.04, RADIUS + 0.01)
+    upper, _ = square(5, 0.04, RADIUS + 0.014)
+    v, layer = np.vstack([lower, upper]), np.repeat([1, 0], 25)  # wrong: layer 1 lies under layer 0
+    model = ClothModel(v, np.vstack([t, t + 25]), np.zeros((0, 2)), layer, layer, sphere, thickness=THICKNESS)
+    state = ClothState(model)
+    check = SemanticLayering(model, radius=0.01)
+    check.max_move = 0.0005
+    check(ClothSolver(model, self_collision=False), state)
+    moved = np.linalg.norm(state.positions() - v, axis=1)
+    assert check.corrected == 50 and 0.0004 < moved.max() <= 0.0005 + 1e-6
+
+
+@pytest.mark.parametrize("layered", [True, False])
+def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered):
+    """Layer 1 starts 1 mm under layer 0 (within the contacts' depth), no layering pass: with layered
+    sides the contacts push it out over layer 0; with the sides of the substep's start they keep it under."""
+    lower, t = square(9, 0.06, RADIUS + 0.01)
+    upper, _ = square(9, 0.06, RADIUS + 0.009, x0=0.0031, z0=0.0043)
+    v, layer = np.vstack([lower, upper]), np.repeat([0, 1], len(lower))
+    model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), layer, layer, sphere, thickness=THICKNESS)
+    state = ClothState(model)
+    solver = ClothSolver(model, substeps=4, iterations=4, gravity=(0.0, 0.0, 0.0))
+    solver.hash.layered = layered
+    for _ in range(5):
+        solver.step(state)
+    x = state.positions()
+    centre = np.linalg.norm(x[:, [0, 2]], axis=1) < 0.015
+    gap = x[centre & (layer == 1), 1].mean() - x[centre & (layer == 0), 1].mean()
+    assert (gap > 0.5 * THICKNESS) if layered else (gap < 0)
+
+
 def test_bad_settings_are_input_errors(sphere):
     v, t, layer = crossed_pair()
     model = ClothModel(v, t, np.zeros((0, 2)), layer, layer, sphere)
@@ -105,6 +154,8 @@ def test_bad_settings_are_input_errors(sphere):
         SemanticLayering(model, mode="swap")
     with pytest.raises(InputError, match="radius must be positive"):
         SemanticLayering(model, radius=0.0)
+    with pytest.raises(InputError, match="'clean_every' must be at least 1"):
+        SemanticLayering(model, clean_every=0)
 
 
 def test_crossing_triangles_count_once():

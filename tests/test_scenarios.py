@@ -40,11 +40,12 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig6": "0-4 crossing pairs (right armpit: shirt sleeve and pullover) and 0.44-0.59 % violation at the "
-            "front neckline, where the collar (layer 3) turns out through the pullover's neckline (layer 2) "
-            "from the shirt front (layer 0); the solver's float atomics make runs differ",
-    "fig8": "in some runs 2-3 pairs left after the switch: a trousers outline edge through the shirt at the "
-            "left hip side seam (x = +0.18 m, y = 0.94 m), crossed deeper than the contact depth in one substep",
+    "fig6": "the collar's first rows above its seam stay under the pullover's round neckline, which lies on "
+            "the shirt's as high as it (0.2-0.5 % violation, the collar mostly under the pullover where they "
+            "overlap), and in some runs 0-4 crossing pairs at the right armpit (shirt sleeve and pullover); "
+            "the solver's float atomics make runs differ",
+    "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
+            "each within 3-9 steps); a run may end on one",
 }
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 

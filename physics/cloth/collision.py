@@ -16,6 +16,13 @@ ends sharing the push by their weights on the segments and inverse mass, with th
 Seams running edge through edge (two folds crossing, no vertex near the other's triangles) are seen
 only by these.
 
+Layered sides (``SpatialHash.layered``): a contact between two layers whose normal faces the body's
+takes its side from the layers, the higher one outside, so that a crossing within ``depth`` is pushed
+into the layers' order rather than kept. It is off by default: while the layers hold, the start of
+the substep knows the side better (a collar sewn to a shirt's neckline under a pullover's must stay
+under that neckline near its seam, and layered sides would push it through). Once the dressing order
+changes, the sides the cloth had are the old order's, and the pipeline turns it on.
+
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
 
@@ -50,6 +57,7 @@ import numpy as np
 import taichi as ti
 
 from kb.errors import InputError
+from physics.cloth.body_field import GRID, body_distance
 from physics.cloth.model import ClothModel
 
 V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
@@ -68,6 +76,9 @@ NEAR_SLACK = 0.5
 EDGE_CELLS = 2.0
 """The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
 the lookups few."""
+FACING = 0.5
+"""With layered sides, the least |cos| between a contact's normal and the body's normal for its side to
+follow the layers (below it, a fold standing off the body, the side stays the substep's start)."""
 KEY_BITS = 21
 """Bits per axis of a cell's key: keys are exact within ±2**20 cells of the origin."""
 
@@ -243,10 +254,26 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
     return n_pairs[0]
 
 
+@ti.func
+def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin, inv_h):
+    """The side of a contact between two layers whose normal ``nrm`` (at ``p``) faces the body's normal
+    within ``FACING``: the higher layer outside (``lower_first``: the contact's first element is on the
+    lower layer); else ``side``."""
+    g = body_distance(grid, origin, inv_h, p).xyz
+    gn = g.norm()
+    out = side
+    if gn > 1e-9 and ti.abs(nrm.dot(g)) >= FACING * gn:
+        out = (1.0 if nrm.dot(g) > 0.0 else -1.0) * (-1.0 if lower_first else 1.0)
+    return out
+
+
 @ti.kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
-              depth: ti.f32, friction: ti.f32, dp: V3, hits: F1):
-    """Sum the corrections of the candidate (vertex, triangle) pairs' contacts into ``dp`` / ``hits``."""
+              depth: ti.f32, friction: ti.f32, layer: I1, tri_layer: I1, layered: ti.i32, grid: GRID,
+              origin: ti.math.vec3, inv_h: ti.f32, dp: V3, hits: F1):
+    """Sum the corrections of the candidate (vertex, triangle) pairs' contacts into ``dp`` / ``hits``;
+    with ``layered``, a vertex and a triangle of different layers take their side from the layers
+    (``layered_side``)."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
@@ -271,6 +298,8 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
             continue
         p0 = x_prev[i]
         side = 1.0 if (p0 - a0).dot(nrm0) >= 0.0 else -1.0
+        if layered and layer[i] != tri_layer[pairs[q][1]]:
+            side = layered_side(side, nrm, p, layer[i] < tri_layer[pairs[q][1]], grid, origin, inv_h)
         d = side * s
         if d >= thickness or d < -depth:
             continue
@@ -360,8 +389,10 @@ def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, s
 
 @ti.func
 def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, thickness, depth,
-                  friction, dp: ti.template(), hits: ti.template()):
-    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``."""
+                  friction, layered, layer: ti.template(), grid: ti.template(), origin, inv_h, dp: ti.template(),
+                  hits: ti.template()):
+    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``; with
+    ``layered``, edges of different layers take their side from the layers (``layered_side``)."""
     pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
     u, v = pb - pa, pd - pc
     st = closest_on_segments(pa, pb, pc, pd)
@@ -372,6 +403,8 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
     sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
     nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
     side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
+    if layered and layer[ab[0]] != layer[cd[0]]:
+        side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], grid, origin, inv_h)
     d = side * dist
     if dist < ti.max(thickness, depth) and nrm.norm() > 0.5 and d < thickness and d >= -depth:
         gap = thickness - d
@@ -443,12 +476,14 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
 
 @ti.kernel
 def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
-                depth: ti.f32, friction: ti.f32, dp: V3, hits: F1):
+                depth: ti.f32, friction: ti.f32, layer: I1, layered: ti.i32, grid: GRID, origin: ti.math.vec3,
+                inv_h: ti.f32, dp: V3, hits: F1):
     """Add the contacts of the candidate (edge, edge) pairs to ``dp`` / ``hits``."""
     for q in range(n_pairs):
         ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
         if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
-            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, dp, hits)
+            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, grid, origin, inv_h,
+                          dp, hits)
 
 
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
@@ -488,7 +523,10 @@ class SpatialHash:
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
     docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
-    ``model.dist_idx``. ``rebuilds`` counts the candidate searches.
+    ``model.dist_idx``. ``rebuilds`` counts the candidate searches. ``layered`` (settable between
+    steps): contacts between layers take their side from ``model.layer`` (``layered_side``) instead
+    of the substep's start, as after the dressing order changed, when the start's sides are the old
+    order's.
     """
 
     def __init__(self, model: ClothModel, edge_edge: str | None = "outline"):
@@ -511,6 +549,7 @@ class SpatialHash:
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
         self.rebuilds = 0
+        self.layered = False
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.hits = ti.ndarray(ti.f32, shape=model.n)
         self.left_out = ti.ndarray(ti.i32, shape=2)
@@ -554,12 +593,13 @@ class SpatialHash:
         m = self.model
         self._find_near(x)
         vt = self.near["triangles"]
-        _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, self.dp,
-                  self.hits)
+        body = (m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing)
+        _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, m.layer,
+                  m.tri_layer, int(self.layered), *body, self.dp, self.hits)
         ee = self.near["edges"]
         if edges and ee.n:
             _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, ee.pairs, ee.n, m.thickness, self.depth, friction,
-                        self.dp, self.hits)
+                        m.layer, int(self.layered), *body, self.dp, self.hits)
 
     def _find_near(self, x: ti.Ndarray) -> None:
         """Find the contact candidates at ``x`` anew, unless no vertex has moved more than ``near_slack``
