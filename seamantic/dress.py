@@ -156,12 +156,12 @@ def dressed_garments(outfit: Outfit, spec: str, grade: bool = True) -> tuple[dic
     return garments, graded
 
 
-def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray) -> None:
-    """The dressing order changed: new layers, and the contacts between layers take their side from
-    them (the sides the cloth had are the old order's), so the layering pass moves the cloth at most
-    half a thickness per run, for the contacts to follow."""
+def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray, semantic: bool) -> None:
+    """The dressing order changed: new layers; with ``semantic`` the contacts between layers also take
+    their side from them (the sides the cloth had are the old order's), and the layering pass moves
+    the cloth at most half a thickness per run, for the contacts to follow."""
     model.set_layer(layer)
-    if solver.hash is not None:
+    if semantic and solver.hash is not None:
         solver.hash.layered = True
         for check in solver.post_collision_passes:
             if isinstance(check, SemanticLayering):
@@ -224,7 +224,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     if outfit.switch is not None:
         switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
         after = cloth.layer(outfit_layers(switched))  # checked before the run
-        events.append((outfit.switch.at_step, lambda: _switch_layers(model, solver, after)))
+        events.append((outfit.switch.at_step, lambda: _switch_layers(model, solver, after, layered)))
     wall = 0.0
     for at, event in sorted(events, key=lambda e: e[0]):
         if at >= max_steps:
