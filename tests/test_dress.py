@@ -15,7 +15,7 @@ from seamantic.cli import main
 from seamantic.dress import body_scene, dress
 
 EDGE = 0.03
-STEPS = 80
+STEPS = 60
 GARMENTCODE = ["dress_pencil", "hoody_mean", "js_mean_all", "shirt_mean"]
 
 
