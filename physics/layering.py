@@ -42,7 +42,7 @@ import taichi as ti
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, body_distance
-from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle
+from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle, layer_bit
 from physics.cloth.solver import F1, I1, V3, ClothSolver, apply_corrections
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
@@ -50,24 +50,25 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 
 
 @ti.kernel
-def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, count: I1, entries: I1,
-                   inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32, max_move: ti.f32,
-                   grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
+def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, entries: I1,
+                   layers: I1, inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
+                   max_move: ti.f32, grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
     the signed move (m, + = away from the body, at most ``max_move``) toward putting ``v`` on its side of it."""
-    size, cell = count.shape[0], 1.0 / inv_cell
+    size, cell = start.shape[0] - 1, 1.0 / inv_cell
     for i in range(x.shape[0]):
         p, home, li = x[i], cell_of(x[i], inv_cell), layer[i]
+        own = layer_bit(li) if li < 30 else 0  # the layers whose buckets p passes over
         best, best_t, best_b = radius, -1, ti.math.vec3(0.0)
         for dx in range(-rings, rings + 1):
             for dy in range(-rings, rings + 1):
                 for dz in range(-rings, rings + 1):
                     c = home + ti.math.ivec3(dx, dy, dz)
                     lo = ti.cast(c, ti.f32) * cell
-                    if ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
-                        continue  # no centroid there is near enough for its triangle to reach p
                     h = bucket_of(c, size)
-                    for k in range(start[h], start[h] + count[h]):
+                    if (layers[h] | own) == own or ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
+                        continue  # only p's layer there (or none), or no triangle there can reach p
+                    for k in range(start[h], start[h + 1]):
                         if tri_layer[entries[k]] == li:
                             continue
                         ids = tri[entries[k]]
@@ -170,8 +171,8 @@ class SemanticLayering:
         hashed.build(state.x)  # the contacts are done with it (and its dp / hits) for this substep
         rings = math.ceil((self.radius + hashed.reach) * hashed.inv_cell)
         inv_h = 1.0 / m.sdf_spacing
-        _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.count, hashed.entries,
-                       hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
+        _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.entries,
+                       hashed.layers, hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
                        m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], m.sdf_values, m.sdf_origin, inv_h, hashed.dp, hashed.hits)

@@ -42,9 +42,11 @@ buckets, and keep the cells' lists in one array by a counting sort (``start`` / 
   near the other's triangles) are not, unless ``"all"`` (some 3 times the cost of the vertex–triangle
   contacts).
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
-  by ``slack`` metres, overlaps. The lists are rebuilt only once a vertex has moved more than
-  ``slack`` since the last build, so a listed triangle always lies within the cells that list it.
-  The entries buffer grows when a build needs more (stretched triangles span more cells).
+  by ``slack`` metres, overlaps, and each bucket keeps a mask of its triangles' layers (``layers``),
+  so that a search for other layers' features passes over the buckets of one layer. The lists are
+  rebuilt once a vertex has moved more than ``slack`` since the last build, so a listed triangle
+  always lies within the cells that list it, and once the layers changed. The entries buffer grows
+  when a build needs more (stretched triangles span more cells).
 
 Triangles that are not finite or span more than ``MAX_SPAN`` cells (a cloth that blew up) are left
 out, with a warning.
@@ -117,8 +119,8 @@ def cells_of(x: ti.template(), t, pad, inv_cell):
 
 
 @ti.kernel
-def _bin(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids: I1, keys: L1):
-    """Counting sort of the vertices by the bucket of their cell, with each cell's key."""
+def _bin(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids: I1):
+    """Counting sort of the vertices by the bucket of their cell."""
     size = count.shape[0]
     for h in range(size):
         count[h], cursor[h] = 0, 0
@@ -130,18 +132,23 @@ def _bin(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids: I1, key
     for i in range(x.shape[0]):
         c = cell_of(x[i], inv_cell)
         h = bucket_of(c, size)
-        k = start[h] + ti.atomic_add(cursor[h], 1)
-        ids[k], keys[k] = i, key_of(c)
+        ids[start[h] + ti.atomic_add(cursor[h], 1)] = i
+
+
+@ti.func
+def layer_bit(layer):
+    """A layer's bit in a bucket's ``layers`` mask: layers from 30 on share bit 30."""
+    return 1 << ti.min(layer, 30)
 
 
 @ti.kernel
-def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, x_build: V3, start: I1,
-           count: I1, cursor: I1) -> ti.math.ivec2:
+def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, start: I1, x_build: V3,
+           count: I1, cursor: I1, layers: I1) -> ti.math.ivec2:
     """Keep the positions; entries per bucket of the triangles' grown boxes into ``count``, their
-    offsets into ``start``. Returns (entries, triangles left out)."""
+    offsets into ``start``; ``layers`` cleared. Returns (entries, triangles left out)."""
     size = count.shape[0]
     for h in range(size):
-        count[h], cursor[h] = 0, 0
+        count[h], cursor[h], layers[h] = 0, 0, 0
     for i in range(x.shape[0]):
         x_build[i] = x[i]
     left_out = 0
@@ -161,17 +168,21 @@ def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, x_build
 
 
 @ti.kernel
-def _fill(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, start: I1, cursor: I1, entries: I1):
-    """Each triangle's id into the lists of the buckets its grown box overlaps."""
+def _fill(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: ti.f32, start: I1, cursor: I1,
+          entries: I1, layers: I1):
+    """Each triangle's id into the lists of the buckets its grown box overlaps, and its layer's bit
+    (``layer_bit``) into theirs of ``layers``."""
     size = cursor.shape[0]
     for t in range(n_tri):
         lo, hi, ok = cells_of(x, tri[t], pad, inv_cell)
         if ok:
+            bit = layer_bit(tri_layer[t])
             for cx in range(lo[0], hi[0] + 1):
                 for cy in range(lo[1], hi[1] + 1):
                     for cz in range(lo[2], hi[2] + 1):
                         h = bucket_of(ti.math.ivec3(cx, cy, cz), size)
                         entries[start[h] + ti.atomic_add(cursor[h], 1)] = t
+                        ti.atomic_or(layers[h], bit)
 
 
 @ti.kernel
@@ -216,12 +227,12 @@ def closest_on_triangle(p, a, b, c):
 
 
 @ti.kernel
-def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, count: I1, ids: I1,
-                    keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, reach: ti.f32,
+                    left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
     """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
     (vertex, triangle) into ``pairs`` while there is room; returns how many there are. Triangles left out
     are counted into ``left_out[0]``."""
-    size = count.shape[0]
+    size = start.shape[0] - 1
     n_pairs[0] = 0
     for f in range(n_tri):
         t = tri[f]
@@ -237,14 +248,16 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
             for cy in range(lo[1], hi[1] + 1):
                 for cz in range(lo[2], hi[2] + 1):
                     cell = ti.math.ivec3(cx, cy, cz)
-                    key, h = key_of(cell), bucket_of(cell, size)
-                    for k in range(start[h], start[h] + count[h]):
+                    h = bucket_of(cell, size)
+                    for k in range(start[h], start[h + 1]):
                         i = ids[k]
-                        j = partner[i]
-                        if keys[k] != key or (t == i).any() or (t == j).any():
-                            continue
                         p = x[i]
+                        if (cell_of(p, inv_cell) != cell).any():  # another cell's, in the same bucket
+                            continue
                         if (p < box_lo).any() or (p > box_hi).any() or ti.abs((p - a).dot(nrm)) > reach:
+                            continue
+                        j = partner[i]
+                        if (t == i).any() or (t == j).any():
                             continue
                         w = closest_on_triangle(p, a, b, c)
                         if not (p - (w[0] * a + w[1] * b + w[2] * c)).norm() > reach:  # NaN: degenerate, kept
@@ -432,13 +445,13 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
 
 @ti.kernel
 def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
-                count: I1, ids: I1, keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+                ids: I1, keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
     """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
     (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
     edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
     of the querying edge's box grown by ``reach`` and the binned one's box. Edges left out are counted
     into ``left_out[1]``."""
-    size = count.shape[0]
+    size = start.shape[0] - 1
     n_pairs[0] = 0
     for e in range(n_edge):
         ab = edge[e]
@@ -454,7 +467,7 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                 for cz in range(clo[2], chi[2] + 1):
                     cell = ti.math.ivec3(cx, cy, cz)
                     key, h = key_of(cell), bucket_of(cell, size)
-                    for k in range(start[h], start[h] + count[h]):
+                    for k in range(start[h], start[h + 1]):
                         f = ids[k]
                         if keys[k] != key or f == e or (mine and f < e):
                             continue
@@ -542,10 +555,11 @@ class SpatialHash:
         self.reach = 0.0
         self.start, self.count, self.cursor = _table(len(t))
         self.entries = ti.ndarray(ti.i32, shape=8 * max(len(t), 1))
+        self.layers = ti.ndarray(ti.i32, shape=self.count.shape[0])
         self.x_build = ti.Vector.ndarray(3, ti.f32, shape=model.n)
-        self.built = False
+        self.built = -1
         self.v_start, self.v_count, self.v_cursor = _table(model.n)
-        self.v_ids, self.v_keys = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i64, shape=model.n)
+        self.v_ids = ti.ndarray(ti.i32, shape=model.n)
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
         self.rebuilds = 0
@@ -575,16 +589,17 @@ class SpatialHash:
     def build(self, x: ti.Ndarray) -> None:
         """Make the feature lists valid at positions ``x``: list each triangle in the cells its box,
         grown by ``slack``, overlaps, unless no vertex has moved more than ``slack`` since the last build."""
-        if self.built and _moved(x, self.x_build) <= self.slack:
-            return
         m = self.model
-        args = (x, m.tri, len(m.triangles), self.slack, self.inv_cell)
-        needed, left_out = (int(v) for v in _count(*args, self.x_build, self.start, self.count, self.cursor))
+        if self.built == m.layer_version and _moved(x, self.x_build) <= self.slack:
+            return
+        args = (x, m.tri, len(m.triangles))
+        grid = (self.slack, self.inv_cell, self.start)
+        needed, left_out = (int(v) for v in _count(*args, *grid, self.x_build, self.count, self.cursor, self.layers))
         if needed > self.entries.shape[0]:
             self.entries = ti.ndarray(ti.i32, shape=int(1.25 * needed))
         self._warn(left_out, "triangles", "feature lists")
-        _fill(*args, self.start, self.cursor, self.entries)
-        self.built = True
+        _fill(*args, m.tri_layer, *grid, self.cursor, self.entries, self.layers)
+        self.built = m.layer_version
 
     def contacts(self, x: ti.Ndarray, x_prev: ti.Ndarray, friction: float, edges: bool = True) -> None:
         """Leave the summed contact corrections at ``x`` in ``dp`` and their count in ``hits``;
@@ -604,14 +619,14 @@ class SpatialHash:
     def _find_near(self, x: ti.Ndarray) -> None:
         """Find the contact candidates at ``x`` anew, unless no vertex has moved more than ``near_slack``
         since they were found."""
+        m = self.model
         if self.rebuilds and _moved(x, self.x_near) <= self.near_slack:
             return
-        m = self.model
         self.rebuilds += 1
         self.x_near.copy_from(x)
-        _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids, self.v_keys)
+        _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids)
         self.near["triangles"].find(_near_triangles, x, m.tri, len(m.triangles), m.partner, self.inv_cell,
-                                    self.v_start, self.v_count, self.v_ids, self.v_keys, self.near_reach, self.left_out)
+                                    self.v_start, self.v_ids, self.near_reach, self.left_out)
         if self.n_edge and self.n_check:
             args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start, self.e_count,
                     self.e_cursor)
@@ -621,7 +636,7 @@ class SpatialHash:
                 self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
             _list_edges(*args, self.e_ids, self.e_keys, True)
             self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner,
-                                    self.e_inv_cell, self.e_start, self.e_count, self.e_ids, self.e_keys,
+                                    self.e_inv_cell, self.e_start, self.e_ids, self.e_keys,
                                     self.near_reach, self.left_out)
 
     def check(self) -> None:

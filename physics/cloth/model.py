@@ -162,6 +162,8 @@ class ClothModel:
         self.tri_layer = _ndarray(np.zeros(len(self.triangles), dtype=i32), ti.i32)
         """Each triangle's layer: that of its first vertex (a triangle lies within one pattern)."""
         self.garment = _ndarray(self.garment_id, ti.i32)
+        self.layer_version = -1
+        """How many times ``set_layer`` changed the layers since the first."""
         self.set_layer(layer)
 
         values = np.asarray(sdf.values, dtype=f32)
@@ -193,6 +195,7 @@ class ClothModel:
         if layer.shape != (self.n,):
             raise InputError(f"layer needs one entry per vertex ({self.n}), got shape {layer.shape}")
         self.layer.from_numpy(layer)
+        self.layer_version += 1
         if len(self.triangles):
             self.tri_layer.from_numpy(layer[self.triangles[:, 0]])
 
