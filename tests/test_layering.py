@@ -7,6 +7,7 @@ import trimesh
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothSolver, ClothState
+from physics.cloth.collision import SpatialHash
 from physics.intersections import cloth_intersections, layer_violation_pct
 from physics.layering import SemanticLayering
 from test_cloth import RADIUS, sphere, square  # noqa: F401 (sphere is a fixture)
@@ -113,6 +114,26 @@ def test_pass_runs_less_often_while_the_layering_is_clean(sphere):
         check(solver, state)
         found.append(check.corrected > 0)
     assert found == [False, False, False, True]
+
+
+def test_the_feature_lists_follow_new_layers_at_once(sphere):
+    """Each bucket's layer mask (the feature search passes over buckets of the vertex's own layer only)
+    is that of the triangles it lists, before and right after the layers are swapped, nothing moved;
+    some buckets hold one cloth only."""
+    lower, t = square(9, 0.08, RADIUS + 0.01)
+    upper, _ = square(9, 0.08, RADIUS + 0.014, x0=0.04)  # half over the lower one
+    layer = np.repeat([0, 1], len(lower))
+    model = ClothModel(np.vstack([lower, upper]), np.vstack([t, t + len(lower)]), np.zeros((0, 2)), layer, layer,
+                       sphere, thickness=THICKNESS)
+    state, hashed = ClothState(model), SpatialHash(model)
+    for now in (layer, 1 - layer):
+        model.set_layer(now)
+        hashed.build(state.x)
+        start, entries = hashed.start.to_numpy(), hashed.entries.to_numpy()
+        bits = 1 << now[model.triangles[:, 0]]
+        expected = [np.bitwise_or.reduce(bits[entries[a:b]]) if b > a else 0 for a, b in zip(start[:-1], start[1:])]
+        np.testing.assert_array_equal(hashed.layers.to_numpy(), expected)
+        assert 0 < (hashed.layers.to_numpy() == 1).sum() < (hashed.layers.to_numpy() > 0).sum()
 
 
 def test_a_run_moves_no_vertex_more_than_max_move(sphere):
