@@ -43,7 +43,7 @@ from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, body_distance
 from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle, layer_bit
-from physics.cloth.solver import F1, I1, V3, ClothSolver, apply_corrections
+from physics.cloth.solver import F1, I1, V3, ClothSolver
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 """Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
@@ -177,8 +177,7 @@ class SemanticLayering:
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], m.sdf_values, m.sdf_origin, inv_h, hashed.dp, hashed.hits)
         if self.corrected:
-            apply_corrections(state.x, hashed.dp, hashed.hits, solver.push, m.sdf_values, m.sdf_origin,
-                            inv_h, m.thickness)
+            solver.correct(state, hashed.dp, hashed.hits)
         self._wait = (self.every if self.corrected else self.clean_every) - 1
 
     def _own_hash(self) -> SpatialHash:

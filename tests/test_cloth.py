@@ -195,3 +195,17 @@ def test_edge_through_body_is_found(sphere):
     edges = np.array([[0, 1], [1, 2]])
     assert edges_through_body(x, edges, sphere) == 1
     assert edges_through_body(x, edges, sphere, trimesh.creation.icosphere(3, RADIUS)) == 1
+
+
+def test_a_cloth_thrown_from_afar_is_caught_by_the_body(sphere):
+    """Each vertex's first body look-up is 25 cm off; the bound from it must call for new ones as the
+    cloth rushes in at 4 m/s, or it would fall through the sphere unseen."""
+    v, t = square(9, 0.2, RADIUS + 0.25)
+    n = len(v)
+    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(n), np.zeros(n), sphere)
+    state = ClothState(model, velocities=np.tile([0.0, -4.0, 0.0], (n, 1)))
+    solver = ClothSolver(model, substeps=6, iterations=8)
+    for _ in range(40):
+        solver.step(state)
+    x = state.positions()
+    assert np.all(sphere.distance(x) > 0.0) and x[:, 1].max() > RADIUS

@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 from physics.body import body_from_spec
+from physics.cloth.body_field import lipschitz
 from physics.sdf import SDF, cache_dir
 
 
@@ -60,3 +61,21 @@ def test_gradient_is_the_surface_normal(sdf, near):
     dots = np.einsum("ij,ij->i", g, normals)
     print(f"gradient . normal: median {np.median(dots):.4f}, 5th percentile {np.percentile(dots, 5):.4f}")
     assert np.median(dots) > 0.99 and np.percentile(dots, 5) > 0.9
+
+
+def test_the_lipschitz_constant_bounds_every_change_of_distance(sdf, near):
+    """The solver skips a vertex's grid look-up while its last one and this constant prove it clear of
+    the body, so the constant must bound the trilinear field between any two points."""
+    lip = lipschitz(sdf.values, sdf.spacing)
+    rng = np.random.default_rng(2)
+    a = near[0]
+    b = a + rng.normal(size=a.shape) * rng.uniform(0.0005, 0.05, (len(a), 1))
+    change = np.abs(sdf.distance(a) - sdf.distance(b))
+    ratio = change / np.linalg.norm(a - b, axis=1)
+    print(f"Lipschitz constant {lip:.3f}; largest change per metre seen {ratio.max():.3f}")
+    assert np.all(change <= lip * np.linalg.norm(a - b, axis=1) + 1e-6)
+    # sqrt(3) + 1 for a true distance; the exact band's edge steps by up to two cells' distance
+    assert 1.0 < lip < 5.0
+    steep = sdf.values.copy()
+    steep[tuple(s // 2 for s in steep.shape)] += 0.05  # one wrong sample, 5 cells off
+    assert lipschitz(steep, sdf.spacing) > 5.0

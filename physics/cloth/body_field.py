@@ -1,9 +1,29 @@
 """The body's signed distance field as kernels sample it: a grid of ``spacing`` metres from ``origin``,
-negative inside, passed to kernels as a 3D ndarray (``GRID``) with ``origin`` and ``1 / spacing``."""
+negative inside, passed to kernels as a 3D ndarray (``GRID``) with ``origin`` and ``1 / spacing``.
 
+A vertex's last look-up (``vec4(point, distance)``) bounds its distance until the next one: the field
+changes by at most its Lipschitz constant (``lipschitz``) per metre, so a vertex that is certainly
+clear of the body skips the grid (``clear_of_body``)."""
+
+import numpy as np
 import taichi as ti
 
 GRID = ti.types.ndarray(dtype=ti.f32, ndim=3)
+
+
+def lipschitz(values: np.ndarray, spacing: float) -> float:
+    """A Lipschitz constant of the trilinear field over ``values`` (grid step ``spacing`` m) and its
+    extension beyond the grid: each gradient component is an average of neighbour differences over
+    ``spacing``, and the extension adds the distance to the grid (1 per metre)."""
+    steps = [float(np.abs(np.diff(values, axis=k)).max(initial=0.0)) / spacing for k in range(3)]
+    return float(np.sqrt(sum(s * s for s in steps))) * 1.0001 + 1.0
+
+
+@ti.func
+def clear_of_body(ref, lip, p, reach):
+    """Whether ``p`` is certainly at least ``reach`` (m) from the body, from ``ref`` = an earlier
+    look-up ``vec4(point, distance)`` and the field's Lipschitz constant ``lip``."""
+    return ref.w - lip * (p - ref.xyz).norm() >= reach
 
 
 @ti.func

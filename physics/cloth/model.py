@@ -12,6 +12,7 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth import init
+from physics.cloth.body_field import lipschitz
 from physics.materials import Material, material as preset
 
 
@@ -171,6 +172,8 @@ class ClothModel:
         self.sdf_values.from_numpy(values)
         self.sdf_origin = ti.math.vec3(*np.asarray(sdf.origin, dtype=float))
         self.sdf_spacing = float(sdf.spacing)
+        self.sdf_lipschitz = lipschitz(values, self.sdf_spacing)
+        """How much the sampled body distance changes at most per metre (``body_field.lipschitz``)."""
 
     def _check(self, name: str, rest: np.ndarray, layer: np.ndarray) -> None:
         n = self.n

@@ -21,7 +21,7 @@ from typing import Callable
 import taichi as ti
 from tqdm import tqdm
 
-from physics.cloth.body_field import GRID, body_distance
+from physics.cloth.body_field import GRID, body_distance, clear_of_body
 from physics.cloth.collision import SpatialHash
 from physics.cloth.model import ClothModel
 from physics.cloth.state import ClothState
@@ -40,14 +40,17 @@ that a taut edge on a convex part, a waistband round the hips, is left alone."""
 
 
 @ti.func
-def project_out(grid: ti.template(), origin, inv_h, thickness, p):
-    """``p`` moved out of the body to ``thickness`` along the SDF gradient; ``w`` = the push (m)."""
-    s = body_distance(grid, origin, inv_h, p)
+def project_out(grid: ti.template(), origin, inv_h, lip, thickness, near: ti.template(), i, p):
+    """Vertex ``i`` at ``p`` moved out of the body to ``thickness`` along the SDF gradient; ``w`` = the
+    push (m). The grid is read only where ``near[i]``, the vertex's last look-up, leaves it in doubt."""
     out = ti.math.vec4(p, 0.0)
-    gn = s.xyz.norm()
-    if s.w < thickness and gn > 1e-9:
-        push = thickness - s.w
-        out = ti.math.vec4(p + push * s.xyz / gn, push)
+    if not clear_of_body(near[i], lip, p, thickness):
+        s = body_distance(grid, origin, inv_h, p)
+        near[i] = ti.math.vec4(p, s.w)
+        gn = s.xyz.norm()
+        if s.w < thickness and gn > 1e-9:
+            push = thickness - s.w
+            out = ti.math.vec4(p + push * s.xyz / gn, push)
     return out
 
 
@@ -73,7 +76,7 @@ def _project(x: V3, inv_mass: F1, push: F1,
              bend_idx: I4, bend_coef: F4, bend_wsum: F1, n_bend: ti.i32, bend_alpha: ti.f32,
              lam_b: V3, imp_b: V3,
              vd_ptr: I1, vd_con: I1, vd_sign: F1, vb_ptr: I1, vb_con: I1, vb_coef: F1,
-             grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, thickness: ti.f32,
+             grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32,
              seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
     for c in range(n_dist):  # distance constraints: |xa - xb| = rest
         ab = dist_idx[c]
@@ -97,36 +100,41 @@ def _project(x: V3, inv_mass: F1, push: F1,
             dp += vd_sign[e] * imp_d[vd_con[e]]
         for e in range(vb_ptr[i], vb_ptr[i + 1]):
             dp += vb_coef[e] * imp_b[vb_con[e]]
-        out = project_out(grid, origin, inv_h, thickness, x[i] + inv_mass[i] * dp)
+        out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + inv_mass[i] * dp)
         x[i] = out.xyz
         push[i] = ti.max(push[i], out.w)
 
 
 @ti.kernel
 def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.math.vec3,
-                    inv_h: ti.f32, thickness: ti.f32):
+                      inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32):
     for i in range(x.shape[0]):
         if hits[i] > 0.0:
-            out = project_out(grid, origin, inv_h, thickness, x[i] + dp[i] / hits[i])
+            out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + dp[i] / hits[i])
             x[i] = out.xyz
             push[i] = ti.max(push[i], out.w)
 
 
 @ti.kernel
 def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRID, origin: ti.math.vec3,
-                   inv_h: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
+                   inv_h: ti.f32, lip: ti.f32, near: F4, clearance: ti.f32, dp: V3, hits: F1):
     """Cloth edges (the first ``n_edges`` distance constraints) whose midpoint is within ``clearance``
     (m) of the body, as where an edge spans a concave part with its ends outside: the midpoint is
-    pushed out to ``clearance`` along the SDF gradient, the ends sharing the push by inverse mass."""
+    pushed out to ``clearance`` along the SDF gradient, the ends sharing the push by inverse mass.
+    The grid is read only where the ends' last look-ups (``near``) leave the midpoint in doubt."""
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
         hits[i] = 0.0
     for e in range(n_edges):
         ab = dist_idx[e]
-        s = body_distance(grid, origin, inv_h, 0.5 * (x[ab[0]] + x[ab[1]]))
-        gn = s.xyz.norm()
+        mid = 0.5 * (x[ab[0]] + x[ab[1]])
         wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
-        if s.w < clearance and gn > 1e-9 and wa + wb > 0.0:
+        if wa + wb == 0.0 or clear_of_body(near[ab[0]], lip, mid, clearance) or \
+                clear_of_body(near[ab[1]], lip, mid, clearance):
+            continue
+        s = body_distance(grid, origin, inv_h, mid)
+        gn = s.xyz.norm()
+        if s.w < clearance and gn > 1e-9:
             push = (clearance - s.w) / (gn * (wa + wb)) * 2.0 * s.xyz
             ti.atomic_add(dp[ab[0]], wa * push)
             ti.atomic_add(dp[ab[1]], wb * push)
@@ -227,6 +235,9 @@ class ClothSolver:
         self.lam_d, self.imp_d = ti.ndarray(ti.f32, n_dist), ti.Vector.ndarray(3, ti.f32, n_dist)
         self.lam_b, self.imp_b = ti.Vector.ndarray(3, ti.f32, n_bend), ti.Vector.ndarray(3, ti.f32, n_bend)
         self.push = ti.ndarray(ti.f32, model.n)
+        self.near = ti.Vector.ndarray(4, ti.f32, model.n)
+        """Each vertex's last body look-up, ``vec4(point, distance)`` (see ``body_field``); none yet."""
+        self.near.fill(ti.math.vec4(0.0, 0.0, 0.0, -1e30))
         self.n_seam = len(model.seam_pairs)
         self.dp, self.hits = ti.Vector.ndarray(3, ti.f32, model.n), ti.ndarray(ti.f32, model.n)
         self.moving = model.n
@@ -235,11 +246,18 @@ class ClothSolver:
         """Current seam rest length as a fraction of the initial gap (1 → 0 over the ramp)."""
         return max(0.0, 1.0 - self.time / self.seam_ramp) if self.seam_ramp > 0 else 0.0
 
+    def correct(self, state: ClothState, dp, hits) -> None:
+        """Move each vertex by the mean of its summed corrections ``dp`` over ``hits`` (where
+        ``hits`` > 0), then out of the body."""
+        m = self.model
+        apply_corrections(state.x, dp, hits, self.push, m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing,
+                          m.sdf_lipschitz, self.near, m.thickness)
+
     def step(self, state: ClothState, motion_threshold: float = 1e-4) -> int:
         """Advance one step of ``dt``; returns how many vertices moved more than ``motion_threshold``
         metres in it."""
         m, h = self.model, self.dt / self.substeps
-        inv_h = 1.0 / m.sdf_spacing
+        inv_h, lip = 1.0 / m.sdf_spacing, m.sdf_lipschitz
         for _ in range(self.substeps):
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
                      self.gravity, h, m.material.damping)
@@ -250,23 +268,22 @@ class ClothSolver:
                          self.lam_d, self.imp_d,
                          m.bend_idx, m.bend_coef, m.bend_wsum, m.n_bend, m.bend_alpha, self.lam_b, self.imp_b,
                          m.vd_ptr, m.vd_con, m.vd_sign, m.vb_ptr, m.vb_con, m.vb_coef,
-                         m.sdf_values, m.sdf_origin, inv_h, m.thickness, scale, 1.0 / (h * h), self.relaxation)
+                         m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness, scale, 1.0 / (h * h),
+                         self.relaxation)
                 if self.hash is not None:
                     last = it == self.iterations - 1
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
-                    apply_corrections(state.x, self.hash.dp, self.hash.hits, self.push, m.sdf_values,
-                                    m.sdf_origin, inv_h, m.thickness)
+                    self.correct(state, self.hash.dp, self.hash.hits)
             _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, 0, m.n_dist - self.n_seam,
                          m.material.max_stretch, True, self.dp, self.hits)
-            apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
+            self.correct(state, self.dp, self.hits)
             _edge_contacts(state.x, m.inv_mass, m.dist_idx, m.n_dist - self.n_seam, m.sdf_values, m.sdf_origin,
-                           inv_h, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
-            apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h, m.thickness)
+                           inv_h, lip, self.near, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
+            self.correct(state, self.dp, self.hits)
             if self.n_seam:
                 _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist, scale,
                              False, self.dp, self.hits)
-                apply_corrections(state.x, self.dp, self.hits, self.push, m.sdf_values, m.sdf_origin, inv_h,
-                                  m.thickness)
+                self.correct(state, self.dp, self.hits)
             for post in self.post_collision_passes:
                 post(self, state)
             self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,
