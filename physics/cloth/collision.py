@@ -26,12 +26,13 @@ changes, the sides the cloth had are the old order's, and the pipeline turns it 
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
 
-- Candidates: the vertices are binned (one entry each, with its cell's exact key, so that cells
-  sharing a bucket stay apart); each triangle then lists the vertices within ``near_reach`` of it, the
-  contact band ``max(thickness, depth)`` plus twice ``near_slack``, from the cells its grown box
-  overlaps; each edge likewise lists the checked edges within it (below). The lists hold until a
-  vertex has moved more than ``near_slack`` since they were made: until then no pair can come within
-  the band unlisted, so every contact pass checks only the listed pairs.
+- Candidates: the vertices are binned (one entry each; a vertex's own cell is checked from its
+  position, so that cells sharing a bucket stay apart); each triangle then lists the
+  vertices within ``near_reach`` of it, the contact band ``max(thickness, depth)`` plus twice
+  ``near_slack``, from the cells its grown box overlaps; each edge likewise lists the checked edges
+  within it (below). The lists hold until a vertex has moved more than ``near_slack`` since they were
+  made: until then no pair can come within the band unlisted, so every contact pass checks only the
+  listed pairs.
 - Edge candidates: the checked edges (``edge_edge="outline"``: the panels' outline edges, seams and
   hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key, in a grid
   of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed edges of
