@@ -16,6 +16,7 @@ def lipschitz(values: np.ndarray, spacing: float) -> float:
     extension beyond the grid: each gradient component is an average of neighbour differences over
     ``spacing``, and the extension adds the distance to the grid (1 per metre)."""
     steps = [float(np.abs(np.diff(values, axis=k)).max(initial=0.0)) / spacing for k in range(3)]
+    # 1.0001: a margin for the kernels' float32 rounding of the distances compared
     return float(np.sqrt(sum(s * s for s in steps))) * 1.0001 + 1.0
 
 
