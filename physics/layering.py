@@ -22,6 +22,17 @@ feature    ``v_s``'s triangle moves out, along +∇d               ``v_s``'s tri
 both       each moves half of the gap                            each moves half of the gap
 =========  ====================================================  ==========================================
 
+Edge pairs: every vertex of a cloth can lie beyond ``radius`` of the other layers while one of its
+edges passes through them (a shirt's side seam rising out through a waistband just under its top
+edge). So the same rule holds at the closest points of the pairs of edges of two layers that the
+contacts list (``SpatialHash.near["edges"]``: the outline edges against every edge, within the
+contact band): a wrong pair's points move half the gap each along the body normal, whatever the mode.
+Only pairs of two garments whose layers do not interleave (every layer of one below every layer of the
+other) take it: a garment with a part over another and a part under it (a shirt whose collar lies
+over a pullover) must rise from under it near the seam, and this rule would tear it there. Such
+pairs are left to the vertices' rule. A solver without cloth contacts lists no edges, and this rule
+is off.
+
 Corrections are averaged per vertex (Jacobi), pinned vertices (zero inverse mass) stay, and every
 moved vertex is kept out of the body as in the contact pass. Since the check reads ``model.layer``
 each time, a :meth:`~physics.cloth.ClothModel.set_layer` between steps takes effect at once (the
@@ -42,7 +53,16 @@ import taichi as ti
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, body_distance
-from physics.cloth.collision import I3, SpatialHash, bucket_of, cell_of, closest_on_triangle, layer_bit
+from physics.cloth.collision import (
+    I3,
+    V2I,
+    SpatialHash,
+    bucket_of,
+    cell_of,
+    closest_on_segments,
+    closest_on_triangle,
+    layer_bit,
+)
 from physics.cloth.solver import F1, I1, V3, ClothSolver
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
@@ -121,6 +141,54 @@ def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1,
     return wrong
 
 
+@ti.kernel
+def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pairs: V2I, n_pairs: ti.i32,
+                      radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ti.math.vec3,
+                      inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
+    """The rule for edge pairs of two layers (the contacts' candidates) whose closest points are within
+    ``radius``, of two garments whose layers do not interleave (``span``: a vertex's garment's lowest
+    and highest layer; the lower garment's all below the higher's): the lower edge's point must lie
+    ``thickness`` closer to the body than the higher's. Each wrong pair's points move half the gap
+    apart (at most ``max_move`` in all) along the body normal, shared by the edges' ends by their
+    weights and inverse masses, into ``dp`` / ``hits``; returns how many pairs were wrong."""
+    wrong = 0
+    for q in range(n_pairs):
+        ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
+        pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
+        la, lc = layer[ab[0]], layer[cd[0]]
+        lo, hi = (ab[0], cd[0]) if la < lc else (cd[0], ab[0])
+        if la == lc or span[lo][1] >= span[hi][0]:
+            continue
+        if (pb - pa).norm() < 1e-8 or (pd - pc).norm() < 1e-8:
+            continue
+        st = closest_on_segments(pa, pb, pc, pd)
+        s, t = st[0], st[1]
+        p, r = pa + s * (pb - pa), pc + t * (pd - pc)
+        if (p - r).norm() > radius:
+            continue
+        bp, br = body_distance(grid, origin, inv_h, p), body_distance(grid, origin, inv_h, r)
+        sign = 1.0 if la < lc else -1.0  # +1: ab is the lower edge
+        gap = sign * (bp.w - br.w) + thickness  # > 0: the lower point is less than thickness under the higher
+        if gap <= 0.0 or bp.xyz.norm() < 1e-9 or br.xyz.norm() < 1e-9:
+            continue
+        wrong += 1
+        move = 0.5 * ti.min(gap, max_move)
+        ends = ti.Vector([ab[0], ab[1], cd[0], cd[1]])
+        weight = ti.Vector([1.0 - s, s, 1.0 - t, t])
+        for half in ti.static(range(2)):
+            k0 = 2 * half
+            w0, w1 = weight[k0] * inv_mass[ends[k0]], weight[k0 + 1] * inv_mass[ends[k0 + 1]]
+            w = weight[k0] * w0 + weight[k0 + 1] * w1
+            if w > 0.0:  # the lower edge's point moves in, the higher's out
+                g = (bp if half == 0 else br).xyz.normalized()
+                out = (-sign if half == 0 else sign) * move * g / w
+                ti.atomic_add(dp[ends[k0]], w0 * out)
+                ti.atomic_add(dp[ends[k0 + 1]], w1 * out)
+                ti.atomic_add(hits[ends[k0]], 1.0)
+                ti.atomic_add(hits[ends[k0 + 1]], 1.0)
+    return wrong
+
+
 class SemanticLayering:
     """The layering pass, for ``ClothSolver.post_collision_passes``.
 
@@ -137,7 +205,7 @@ class SemanticLayering:
     the contacts' layered sides on (``SpatialHash.layered``), a limit within their depth undoes a wrong
     layering over several runs that the contacts follow, carrying the neighbouring cloth along rather
     than letting an edge jump through it. After each run ``corrected`` holds the number of vertices
-    found in a wrong layering.
+    and edge pairs found in a wrong layering.
     """
 
     def __init__(self, model: ClothModel, radius: float | None = None, mode: str = "vertex", every: int = 1,
@@ -174,8 +242,15 @@ class SemanticLayering:
         _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.entries,
                        hashed.layers, hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
                        m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
+        body = (m.sdf_values, m.sdf_origin, inv_h)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
-                                      MODES[self.mode], m.sdf_values, m.sdf_origin, inv_h, hashed.dp, hashed.hits)
+                                      MODES[self.mode], *body, hashed.dp, hashed.hits)
+        if hashed.n_edge:
+            hashed.candidates(state.x)
+            ee = hashed.near["edges"]
+            self.corrected += _edge_corrections(state.x, m.inv_mass, m.dist_idx, m.layer, m.garment_layers, ee.pairs,
+                                                ee.n, self.radius, m.thickness, self.max_move, *body, hashed.dp,
+                                                hashed.hits)
         if self.corrected:
             solver.correct(state, hashed.dp, hashed.hits)
         self._wait = (self.every if self.corrected else self.clean_every) - 1

@@ -225,3 +225,27 @@ def test_violation_leaves_out_the_lower_pattern_a_vertex_is_sewn_to(sphere):
     x[25 + seam] = lower[seam]
     assert layer_violation_pct(x, t2, layer, sphere, 0.005, THICKNESS) == 100.0
     assert layer_violation_pct(x, t2, layer, sphere, 0.005, THICKNESS, partner) == 80.0
+
+
+@pytest.mark.parametrize("edge_edge, under", [("outline", False), (False, False), ("outline", True)])
+def test_an_edge_through_a_higher_layers_outline_is_put_under_it(sphere, edge_edge, under):
+    """A lower strip rises out through a higher patch 5 mm inside its outline edge, as a shirt's side
+    seam through a waistband: no vertex lies within the search radius of the other layer, so only the
+    rule for edge pairs sees it. It puts the strip under the outline in a few runs of the pass. The
+    crossing stays without the contacts' edge candidates, and where the patch's garment has a part
+    (``under``, far off) below the strip's layer, as a collar's shirt has under a pullover."""
+    upper, t = square(2, 0.06, RADIUS + 0.03, x0=-0.03)  # x in [-0.06, 0]: its outline edge at x = 0
+    x, z = np.array([-0.03, 0.05, 0.05, -0.03]), np.array([-0.005, -0.005, 0.005, 0.005])
+    lower = np.column_stack([x, RADIUS + 0.02 + 0.4 * (x + 0.03), z])  # 1 cm under the patch at x = -0.03
+    far, _ = square(2, 0.02, RADIUS + 0.02, x0=0.1, z0=0.1)  # the patch's garment's other part
+    v = np.vstack([upper, lower, far])
+    layer, garment = np.repeat([2, 1, 0 if under else 2], 4), np.repeat([1, 0, 1], 4)
+    model = ClothModel(v, np.vstack([t, t + 4, t + 8]), np.zeros((0, 2)), garment, layer, sphere,
+                       thickness=THICKNESS)
+    state = ClothState(model)
+    solver, check = ClothSolver(model, edge_edge=edge_edge), SemanticLayering(model, radius=SEARCH)
+    assert cloth_intersections(v, model.triangles, garment) > 0
+    for _ in range(10):
+        check(solver, state)
+    crossings = cloth_intersections(state.positions(), model.triangles, garment)
+    assert (crossings == 0) if edge_edge and not under else (crossings > 0 and check.corrected == 0)

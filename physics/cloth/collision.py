@@ -607,7 +607,7 @@ class SpatialHash:
         ``friction`` is the Coulomb coefficient (apply it once per substep, the motion is since ``x_prev``).
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
-        self._find_near(x)
+        self.candidates(x)
         vt = self.near["triangles"]
         body = (m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing)
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, m.layer,
@@ -617,9 +617,9 @@ class SpatialHash:
             _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, ee.pairs, ee.n, m.thickness, self.depth, friction,
                         m.layer, int(self.layered), *body, self.dp, self.hits)
 
-    def _find_near(self, x: ti.Ndarray) -> None:
-        """Find the contact candidates at ``x`` anew, unless no vertex has moved more than ``near_slack``
-        since they were found."""
+    def candidates(self, x: ti.Ndarray) -> None:
+        """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than
+        ``near_slack`` since they were found."""
         m = self.model
         if self.rebuilds and _moved(x, self.x_near) <= self.near_slack:
             return

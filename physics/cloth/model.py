@@ -162,6 +162,9 @@ class ClothModel:
         self.layer = _ndarray(np.zeros(n, dtype=i32), ti.i32)
         self.tri_layer = _ndarray(np.zeros(len(self.triangles), dtype=i32), ti.i32)
         """Each triangle's layer: that of its first vertex (a triangle lies within one pattern)."""
+        self.garment_layers = _ndarray(np.zeros((n, 2), dtype=i32), ti.i32, vec=2)
+        """Each vertex's garment's lowest and highest layer (they differ where a pattern-level order puts
+        a part of the garment over another garment, a collar over a pullover)."""
         self.garment = _ndarray(self.garment_id, ti.i32)
         self.layer_version = -1
         """How many times ``set_layer`` changed the layers since the first."""
@@ -198,6 +201,11 @@ class ClothModel:
         if layer.shape != (self.n,):
             raise InputError(f"layer needs one entry per vertex ({self.n}), got shape {layer.shape}")
         self.layer.from_numpy(layer)
+        size = self.garment_id.max(initial=0) + 1
+        low, high = np.full(size, np.iinfo(np.int32).max, dtype=np.int32), np.full(size, -1, dtype=np.int32)
+        np.minimum.at(low, self.garment_id, layer)
+        np.maximum.at(high, self.garment_id, layer)
+        self.garment_layers.from_numpy(np.column_stack([low, high])[self.garment_id])
         self.layer_version += 1
         if len(self.triangles):
             self.tri_layer.from_numpy(layer[self.triangles[:, 0]])
