@@ -213,7 +213,7 @@ def _outgrown(x: V3, x_near: V3, budget: F1) -> ti.i32:
     out = 0
     for i in range(x.shape[0]):
         if (x[i] - x_near[i]).norm() > budget[i]:
-            out = 1
+            ti.atomic_max(out, 1)
     return out
 
 
