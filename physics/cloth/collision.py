@@ -300,11 +300,11 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
                         j = partner[i]
                         if (t == i).any() or (t == j).any():
                             continue
-                        w = closest_on_triangle(p, a, b, c)
                         if panel[i] == panel[t[0]]:
                             r = rest[i]
                             if ti.min((rest[t[0]] - r).norm(), (rest[t[1]] - r).norm(), (rest[t[2]] - r).norm()) < crease:
                                 continue
+                        w = closest_on_triangle(p, a, b, c)
                         if not (p - (w[0] * a + w[1] * b + w[2] * c)).norm() > reach:  # NaN: degenerate, kept
                             q = ti.atomic_add(n_pairs[0], 1)
                             if q < pairs.shape[0]:
