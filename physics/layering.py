@@ -246,7 +246,7 @@ class SemanticLayering:
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], *body, hashed.dp, hashed.hits)
         if hashed.n_edge:
-            hashed.candidates(state.x, state.x_prev)
+            hashed.candidates(state.x)
             ee = hashed.near["edges"]
             self.corrected += _edge_corrections(state.x, m.inv_mass, m.dist_idx, m.layer, m.garment_layers, ee.pairs,
                                                 ee.n, self.radius, m.thickness, self.max_move, *body, hashed.dp,

@@ -8,7 +8,7 @@ import trimesh
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothSolver, ClothState
-from physics.cloth.collision import BUDGET_CAP, LEAD, SpatialHash
+from physics.cloth.collision import SpatialHash
 from physics.export import export_garments
 from physics.metrics import edges_through_body, measure, penetration_percent, seam_gap_p95
 from physics.sdf import SDF
@@ -147,66 +147,6 @@ def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
         assert fresh.hits.to_numpy().sum() > 100
         np.testing.assert_array_equal(kept.hits.to_numpy(), fresh.hits.to_numpy())
         np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)
-
-
-def test_a_moving_cloths_candidates_hold_while_its_vertices_stay_within_their_budgets(sphere):
-    """The upper cloth moves at half a slack a substep when the candidates are found: it may then move
-    past the slack, up to its budget, on the kept candidates (the same contacts as a fresh search);
-    the lower cloth, at rest, gets the slack only."""
-    lower, t = square(12, 0.12, 0.3)
-    upper = lower + [0.003, 0.002, 0.004]
-    v = np.vstack([lower, upper])
-    n = len(lower)
-    model = ClothModel(v, np.vstack([t, t + n]), np.zeros((0, 2)), np.repeat([0, 1], n), np.zeros(len(v)), sphere)
-    state = ClothState(model)
-    kept = SpatialHash(model)
-    speed = np.zeros_like(v)
-    speed[n:] = [0.5 * kept.near_slack, 0.0, 0.0]
-    state.x_prev.from_numpy((v - speed).astype(np.float32))
-    kept.contacts(state.x, state.x_prev, friction=0.3)
-    budget = kept.budget.to_numpy()
-    allowed = min(1.0 + 0.5 * LEAD, BUDGET_CAP) * kept.near_slack
-    np.testing.assert_allclose(budget[:n], kept.near_slack, rtol=1e-6)
-    np.testing.assert_allclose(budget[n:], allowed, rtol=1e-6)
-    x = v.copy()
-    x[n:, 0] += 0.95 * allowed  # past the slack, within the budget
-    state.x.from_numpy(x.astype(np.float32))
-    kept.contacts(state.x, state.x_prev, friction=0.3)
-    fresh = SpatialHash(model)
-    fresh.contacts(state.x, state.x_prev, friction=0.3)
-    assert kept.rebuilds == 1 and fresh.hits.to_numpy().sum() > 100
-    np.testing.assert_array_equal(kept.hits.to_numpy(), fresh.hits.to_numpy())
-    np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)
-    x[0, 0] += 1.05 * kept.near_slack  # a lower vertex past its slack
-    state.x.from_numpy(x.astype(np.float32))
-    kept.contacts(state.x, state.x_prev, friction=0.3)
-    assert kept.rebuilds == 2
-
-
-@pytest.mark.parametrize("panels", [1, 2])
-def test_a_vertex_on_its_own_panel_within_a_crease_is_no_contact(sphere, panels):
-    """A vertex 1 mm over a triangle of its own panel one edge away in the pattern (a crease a 1 cm
-    mesh cannot bend into) is left alone; over one of its panel three edges away in the pattern, or of
-    another panel whose pattern lies at the same place, it is pushed off."""
-    grid, t = square(13, 0.12, 0.3)  # 1 cm edges
-    n = len(grid)
-    over = {"near": (6 * 13 + 7, 7 * 13 + 8, 6 * 13 + 8), "far": (6 * 13 + 9, 7 * 13 + 10, 6 * 13 + 10)}
-    pushed = {}
-    for where, tri in over.items():
-        v = np.vstack([grid, grid + [0.0, 0.1, 0.0]])  # a second panel, 10 cm above
-        i = 6 * 13 + 6 + (n if panels == 2 else 0)  # the vertex; its neighbour 6 * 13 + 7 is a corner of near
-        v[i] = v[list(tri)].mean(axis=0) + [0.0, 0.001, 0.0]
-        model = ClothModel(v, np.vstack([t, t + n]), np.zeros((0, 2)), np.zeros(2 * n), np.zeros(2 * n), sphere,
-                           rest=np.vstack([grid, grid]))
-        state = ClothState(model)
-        contacts = SpatialHash(model)
-        contacts.contacts(state.x, state.x_prev, friction=0.0)
-        pushed[where] = contacts.dp.to_numpy()[i], contacts.hits.to_numpy()[i]
-    assert pushed["far"][0][1] > 0.001 and pushed["far"][1] >= 1
-    if panels == 1:
-        np.testing.assert_array_equal(pushed["near"][0], 0.0)
-    else:  # 3/4 of the 2 mm gap, the triangle takes the rest
-        np.testing.assert_allclose(pushed["near"][0], [0.0, 0.0015, 0.0], atol=1e-5)
 
 
 def test_a_blown_up_triangle_is_left_out_with_one_warning_per_step(sphere):

@@ -2,11 +2,11 @@
 edge–edge repulsion.
 
 Contact: a vertex closer than the cloth thickness (metres) to a triangle it is not part of (nor sewn
-to, nor of its own panel within ``CREASE`` edge lengths of it in the pattern), on the side of the
-triangle it was on at the start of the substep or at most ``depth`` metres past it, is pushed back to
-that side, ``thickness`` away, and its tangential motion relative to the triangle is damped by Coulomb
-friction; the triangle's vertices take the opposite share by barycentric weight and inverse mass.
-Corrections are summed per vertex in ``dp`` / ``hits`` for the solver to average and apply.
+to), on the side of the triangle it was on at the start of the substep or at most ``depth`` metres
+past it, is pushed back to that side, ``thickness`` away, and its tangential motion relative to the
+triangle is damped by Coulomb friction; the triangle's vertices take the opposite share by barycentric
+weight and inverse mass. Corrections are summed per vertex in ``dp`` / ``hits`` for the solver to
+average and apply.
 
 Edge–edge contact: two edges that share no vertex (nor have ends sewn together, see ``sewn``) whose
 closest points are closer than the thickness, with the same side rule (the side is that of the
@@ -26,18 +26,13 @@ changes, the sides the cloth had are the old order's, and the pipeline turns it 
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
 
-- Candidates: each vertex gets a motion budget (``budget``, metres): ``near_slack``, plus what it
-  moves in ``LEAD`` substeps at the speed it has when they are found (its motion since the substep's
-  start over the substep), up to ``BUDGET_CAP`` slacks. The vertices are binned (one entry each; a
-  vertex's own cell is checked from its position, so that cells sharing a bucket stay apart); each
-  triangle then lists the vertices within the contact band ``max(thickness, depth)`` plus the
-  vertex's budget plus the largest of its own vertices', from the cells its box grown by the band,
-  its budget and the largest budget overlaps; each edge likewise lists the checked edges within the
-  band and the two edges' budgets (below). The lists hold until some vertex has moved more than its
-  budget since they were made: until then no pair can come within the band unlisted (a point of a
-  triangle or edge moves no more than the farthest of its vertices), so every contact pass checks
-  only the listed pairs. A seam corner pulled across at 1 m/s while the seams close, or a hem
-  falling, thus lasts ``LEAD`` substeps instead of the two or three a uniform slack gives it.
+- Candidates: the vertices are binned (one entry each; a vertex's own cell is checked from its
+  position, so that cells sharing a bucket stay apart); each triangle then lists the
+  vertices within ``near_reach`` of it, the contact band ``max(thickness, depth)`` plus twice
+  ``near_slack``, from the cells its grown box overlaps; each edge likewise lists the checked edges
+  within it (below). The lists hold until a vertex has moved more than ``near_slack`` since they were
+  made: until then no pair can come within the band unlisted, so every contact pass checks only the
+  listed pairs.
 - Edge candidates: the checked edges (``edge_edge="outline"``: the panels' outline edges, seams and
   hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key, in a grid
   of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed edges of
@@ -80,14 +75,7 @@ MAX_SPAN = 256
 EDGE_MODES = (False, None, "outline", "all")
 """``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges or of all edges."""
 NEAR_SLACK = 0.5
-"""How far a vertex at rest may move, in cloth thicknesses, before the contact candidates are found anew."""
-LEAD = 4.0
-"""Substeps of a vertex's motion at its current speed that its candidate budget allows for."""
-BUDGET_CAP = 2.0
-"""The largest candidate budget, in ``near_slack``s: a larger one makes every triangle's search wider."""
-CREASE = 1.5
-"""A vertex and a triangle of the same panel whose nearest vertex is closer than this many median edge
-lengths in the pattern are no contact pair: they could meet only in a crease the mesh cannot bend into."""
+"""How far the vertices may move, in cloth thicknesses, before the contact candidates are found anew."""
 EDGE_CELLS = 2.0
 """The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
 the lookups few."""
@@ -207,29 +195,6 @@ def _moved(x: V3, x_build: V3) -> ti.f32:
     return most
 
 
-@ti.kernel
-def _outgrown(x: V3, x_near: V3, budget: F1) -> ti.i32:
-    """Whether some vertex has moved more than its ``budget`` (m) since the candidates were found."""
-    out = 0
-    for i in range(x.shape[0]):
-        if (x[i] - x_near[i]).norm() > budget[i]:
-            ti.atomic_max(out, 1)
-    return out
-
-
-@ti.kernel
-def _budgets(x: V3, x_prev: V3, slack: ti.f32, lead: ti.f32, cap: ti.f32, budget: F1) -> ti.f32:
-    """Each vertex's candidate budget (m): ``slack`` plus ``lead`` times its motion since ``x_prev``, up
-    to ``cap``; returns the largest."""
-    most = slack
-    for i in range(x.shape[0]):
-        b = ti.min(slack + lead * (x[i] - x_prev[i]).norm(), cap)  # NaN: the cap
-        b = b if b >= slack else cap
-        budget[i] = b
-        ti.atomic_max(most, b)
-    return most
-
-
 @ti.func
 def closest_on_triangle(p, a, b, c):
     """Barycentric coordinates of the point of triangle ``abc`` closest to ``p`` (Ericson 5.1.5)."""
@@ -263,25 +228,21 @@ def closest_on_triangle(p, a, b, c):
 
 
 @ti.kernel
-def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, band: ti.f32,
-                    budget: F1, most: ti.f32, panel: I1, rest: V3, crease: ti.f32, left_out: I1, pairs: V2I,
-                    n_pairs: I1) -> ti.i32:
-    """The binned vertices within ``band`` (m) plus their ``budget`` plus the triangle's (its vertices'
-    largest) of a triangle they are not part of (nor sewn to), nor of its ``panel`` within ``crease``
-    (m) of its nearest vertex in the ``rest`` shape, as (vertex, triangle) into ``pairs`` while there
-    is room; returns how many there are. ``most``: the largest budget. Triangles left out are counted
-    into ``left_out[0]``."""
+def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, reach: ti.f32,
+                    left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+    """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
+    (vertex, triangle) into ``pairs`` while there is room; returns how many there are. Triangles left out
+    are counted into ``left_out[0]``."""
     size = start.shape[0] - 1
     n_pairs[0] = 0
     for f in range(n_tri):
         t = tri[f]
-        grown = band + ti.max(budget[t[0]], budget[t[1]], budget[t[2]])
-        lo, hi, ok = cells_of(x, t, grown + most, inv_cell)
+        lo, hi, ok = cells_of(x, t, reach, inv_cell)
         if not ok:
             ti.atomic_add(left_out[0], 1)
             continue
         a, b, c = x[t[0]], x[t[1]], x[t[2]]
-        box_lo, box_hi = ti.min(a, b, c), ti.max(a, b, c)
+        box_lo, box_hi = ti.min(a, b, c) - reach, ti.max(a, b, c) + reach
         nrm = ti.math.cross(b - a, c - a)
         nrm /= ti.max(nrm.norm(), 1e-30)  # a degenerate triangle's plane test passes all
         for cx in range(lo[0], hi[0] + 1):
@@ -294,16 +255,11 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
                         p = x[i]
                         if (cell_of(p, inv_cell) != cell).any():  # another cell's, in the same bucket
                             continue
-                        reach = grown + budget[i]
-                        if (p < box_lo - reach).any() or (p > box_hi + reach).any() or ti.abs((p - a).dot(nrm)) > reach:
+                        if (p < box_lo).any() or (p > box_hi).any() or ti.abs((p - a).dot(nrm)) > reach:
                             continue
                         j = partner[i]
                         if (t == i).any() or (t == j).any():
                             continue
-                        if panel[i] == panel[t[0]]:
-                            r = rest[i]
-                            if ti.min((rest[t[0]] - r).norm(), (rest[t[1]] - r).norm(), (rest[t[2]] - r).norm()) < crease:
-                                continue
                         w = closest_on_triangle(p, a, b, c)
                         if not (p - (w[0] * a + w[1] * b + w[2] * c)).norm() > reach:  # NaN: degenerate, kept
                             q = ti.atomic_add(n_pairs[0], 1)
@@ -490,22 +446,19 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
 
 @ti.kernel
 def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
-                ids: I1, keys: L1, band: ti.f32, budget: F1, most: ti.f32, left_out: I1, pairs: V2I,
-                n_pairs: I1) -> ti.i32:
-    """Each edge's binned (``checked``) edges within ``band`` (m) plus the two edges' budgets (their
-    ends' largest ``budget``), sharing no vertex nor sewn to it, as (edge, edge) into ``pairs`` while
-    there is room; returns how many there are. ``most``: the largest budget. A pair of two checked
+                ids: I1, keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+    """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
+    (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
     edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
-    of the querying edge's box grown by ``band``, its budget and ``most`` and the binned one's box.
-    Edges left out are counted into ``left_out[1]``."""
+    of the querying edge's box grown by ``reach`` and the binned one's box. Edges left out are counted
+    into ``left_out[1]``."""
     size = start.shape[0] - 1
     n_pairs[0] = 0
     for e in range(n_edge):
         ab = edge[e]
         pa, pb = x[ab[0]], x[ab[1]]
         lo, hi = ti.min(pa, pb), ti.max(pa, pb)
-        grown = band + ti.max(budget[ab[0]], budget[ab[1]])
-        clo, chi, ok = box_cells(lo, hi, grown + most, inv_cell)
+        clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
         if not ok:
             ti.atomic_add(left_out[1], 1)
             continue
@@ -522,10 +475,9 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                         cd = edge[f]
                         pc, pd = x[cd[0]], x[cd[1]]
                         lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
-                        if (lo2 > hi + grown + most).any() or (lo - grown - most > hi2).any() \
-                                or (ti.cast(ti.floor(ti.max(lo - grown - most, lo2) * inv_cell), ti.i32) != cell).any():
+                        if (lo2 > hi + reach).any() or (lo - reach > hi2).any() \
+                                or (ti.cast(ti.floor(ti.max(lo - reach, lo2) * inv_cell), ti.i32) != cell).any():
                             continue
-                        reach = grown + ti.max(budget[cd[0]], budget[cd[1]])
                         if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
                             continue
                         st = closest_on_segments(pa, pb, pc, pd)
@@ -577,10 +529,10 @@ class SpatialHash:
     """Vertex–triangle and edge–edge contacts and triangle features of one model (module docstring).
 
     ``depth`` (m): how far past a triangle a vertex still counts as in contact (the most it crosses
-    in a substep), the cloth thickness. ``near_slack`` (m): how far a vertex at rest may move before
-    the contact candidates are found anew; ``budget`` holds each vertex's allowance (module
-    docstring). ``cell`` (m): the median triangle box side plus twice the contact band. ``slack`` (m):
-    how far the vertices may move before the feature lists are rebuilt. For the feature lists ``start`` /
+    in a substep), the cloth thickness. ``near_slack`` (m): how far the vertices may move before the
+    contact candidates are found anew; they are the pairs within ``near_reach``, the contact band plus
+    twice that. ``cell`` (m): the median triangle box side plus twice the contact band. ``slack`` (m): how
+    far the vertices may move before the feature lists are rebuilt. For the feature lists ``start`` /
     ``count`` / ``entries`` (triangle ids per bucket, cells sharing a bucket mixed) ``reach`` (m) is how
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
@@ -597,6 +549,7 @@ class SpatialHash:
         self.depth = model.thickness
         self.slack = model.thickness
         self.near_slack = NEAR_SLACK * model.thickness
+        self.near_reach = max(model.thickness, self.depth) + 2.0 * self.near_slack
         side = (x[t].max(axis=1) - x[t].min(axis=1)).max(axis=1) if len(t) else np.zeros(1)
         self.cell = float(np.median(side)) + 2.0 * max(model.thickness, self.depth)
         self.inv_cell = 1.0 / self.cell
@@ -609,7 +562,6 @@ class SpatialHash:
         self.v_start, self.v_count, self.v_cursor = _table(model.n)
         self.v_ids = ti.ndarray(ti.i32, shape=model.n)
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
-        self.budget = ti.ndarray(ti.f32, shape=model.n)
         self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
         self.rebuilds = 0
         self.layered = False
@@ -655,7 +607,7 @@ class SpatialHash:
         ``friction`` is the Coulomb coefficient (apply it once per substep, the motion is since ``x_prev``).
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
-        self.candidates(x, x_prev)
+        self.candidates(x)
         vt = self.near["triangles"]
         body = (m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing)
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, m.layer,
@@ -665,21 +617,17 @@ class SpatialHash:
             _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, ee.pairs, ee.n, m.thickness, self.depth, friction,
                         m.layer, int(self.layered), *body, self.dp, self.hits)
 
-    def candidates(self, x: ti.Ndarray, x_prev: ti.Ndarray) -> None:
-        """Find the contact candidates (``near``) at ``x`` anew, with budgets from the motion since
-        ``x_prev`` (the substep's start), unless no vertex has moved more than its budget since they
-        were found."""
+    def candidates(self, x: ti.Ndarray) -> None:
+        """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than
+        ``near_slack`` since they were found."""
         m = self.model
-        if self.rebuilds and not _outgrown(x, self.x_near, self.budget):
+        if self.rebuilds and _moved(x, self.x_near) <= self.near_slack:
             return
         self.rebuilds += 1
         self.x_near.copy_from(x)
-        most = float(_budgets(x, x_prev, self.near_slack, LEAD, BUDGET_CAP * self.near_slack, self.budget))
-        band = max(m.thickness, self.depth)
         _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids)
         self.near["triangles"].find(_near_triangles, x, m.tri, len(m.triangles), m.partner, self.inv_cell,
-                                    self.v_start, self.v_ids, band, self.budget, most, m.panel, m.rest_x,
-                                    CREASE * m.rest_edge, self.left_out)
+                                    self.v_start, self.v_ids, self.near_reach, self.left_out)
         if self.n_edge and self.n_check:
             args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start, self.e_count,
                     self.e_cursor)
@@ -690,7 +638,7 @@ class SpatialHash:
             _list_edges(*args, self.e_ids, self.e_keys, True)
             self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner,
                                     self.e_inv_cell, self.e_start, self.e_ids, self.e_keys,
-                                    band, self.budget, most, self.left_out)
+                                    self.near_reach, self.left_out)
 
     def check(self) -> None:
         """Warn about the triangles and edges the contact passes left out since the last check (once

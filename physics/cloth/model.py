@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import taichi as ti
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from kb.errors import InputError
 from physics.cloth import init
@@ -168,14 +166,6 @@ class ClothModel:
         """Each vertex's garment's lowest and highest layer (they differ where a pattern-level order puts
         a part of the garment over another garment, a collar over a pullover)."""
         self.garment = _ndarray(self.garment_id, ti.i32)
-        e = self.edges
-        _, panel = connected_components(coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False)
-        self.panel = _ndarray(panel.astype(i32), ti.i32)
-        """Each vertex's panel: its connected piece of the triangle mesh (seams are constraints)."""
-        self.rest_x = _ndarray(rest.astype(f32), ti.f32, vec=3)
-        """The rest shape, metres (the flat patterns)."""
-        self.rest_edge = float(np.median(rest_len[:len(edges)])) if len(edges) else 0.0
-        """The median rest length of the cloth edges, metres."""
         self.layer_version = -1
         """How many times ``set_layer`` changed the layers since the first."""
         self.set_layer(layer)
