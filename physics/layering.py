@@ -52,7 +52,7 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
-from physics.cloth.body_field import GRID, body_distance
+from physics.cloth.body_field import GRID, ORIGIN, body_distance
 from physics.cloth.collision import (
     I3,
     V2I,
@@ -72,7 +72,7 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 @ti.kernel
 def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, entries: I1,
                    layers: I1, inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
-                   max_move: ti.f32, grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
+                   max_move: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
     the signed move (m, + = away from the body, at most ``max_move``) toward putting ``v`` on its side of it."""
     size, cell = start.shape[0] - 1, 1.0 / inv_cell
@@ -112,7 +112,7 @@ def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start:
 
 @ti.kernel
 def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1, share: ti.f32,
-                 grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
+                 grid: GRID, origin: ORIGIN, inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
     """Sum each wrong vertex's move (``share`` of it) and its feature's opposite move (the rest)
     into ``dp`` / ``hits``; returns how many vertices were wrong."""
     for i in range(x.shape[0]):
@@ -143,7 +143,7 @@ def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1,
 
 @ti.kernel
 def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pairs: V2I, n_pairs: ti.i32,
-                      radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ti.math.vec3,
+                      radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
     """The rule for edge pairs of two layers (the contacts' candidates) whose closest points are within
     ``radius``, of two garments whose layers do not interleave (``span``: a vertex's garment's lowest

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
-import taichi as ti
 
 from kb.errors import InputError
 from kb.outfit import Outfit
@@ -220,7 +219,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
                 progress(step, frames[-1])
 
     # sew without gravity until the seams are closed, then drape; the switch changes the layers
-    events = [(math.ceil(solver.seam_ramp / solver.dt), lambda: setattr(solver, "gravity", ti.math.vec3(*GRAVITY)))]
+    events = [(math.ceil(solver.seam_ramp / solver.dt), lambda: setattr(solver, "gravity", GRAVITY))]
     if outfit.switch is not None:
         switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
         after = cloth.layer(outfit_layers(switched))  # checked before the run

@@ -1,5 +1,7 @@
 """The body's signed distance field as kernels sample it: a grid of ``spacing`` metres from ``origin``,
-negative inside, passed to kernels as a 3D ndarray (``GRID``) with ``origin`` and ``1 / spacing``.
+negative inside, passed to kernels as a 3D ndarray (``GRID``) with ``origin`` (a one-element ndarray
+of ``vec3``, ``ORIGIN``: a vector argument costs a kernel launch several times an array's) and
+``1 / spacing``.
 
 A vertex's last look-up (``vec4(point, distance)``) bounds its distance until the next one: the field
 changes by at most its Lipschitz constant (``lipschitz``) per metre, so a vertex that is certainly
@@ -9,6 +11,7 @@ import numpy as np
 import taichi as ti
 
 GRID = ti.types.ndarray(dtype=ti.f32, ndim=3)
+ORIGIN = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
 
 
 def lipschitz(values: np.ndarray, spacing: float) -> float:
@@ -28,10 +31,10 @@ def clear_of_body(ref, lip, p, reach):
 
 
 @ti.func
-def body_distance(grid: ti.template(), origin, inv_h, p):
+def body_distance(grid: ti.template(), origin: ti.template(), inv_h, p):
     """Trilinear signed distance (m) and its gradient at ``p``, as ``vec4(gradient, distance)``."""
     res = ti.math.ivec3(grid.shape[0], grid.shape[1], grid.shape[2])
-    u = (p - origin) * inv_h
+    u = (p - origin[0]) * inv_h
     inside = ti.math.clamp(u, 0.0, ti.cast(res - 1, ti.f32))
     base = ti.math.clamp(ti.cast(ti.floor(inside), ti.i32), 0, res - 2)
     f = inside - ti.cast(base, ti.f32)
@@ -46,3 +49,30 @@ def body_distance(grid: ti.template(), origin, inv_h, p):
         g += c * ti.math.vec3((1.0 if ox else -1.0) * wy * wz, (1.0 if oy else -1.0) * wx * wz,
                               (1.0 if oz else -1.0) * wx * wy)
     return ti.math.vec4(g * inv_h, d + (u - inside).norm() / inv_h)
+
+
+@ti.func
+def project_out(grid: ti.template(), origin: ti.template(), inv_h, lip, thickness, near: ti.template(), i, p):
+    """Vertex ``i`` at ``p`` moved out of the body to ``thickness`` along the SDF gradient; ``w`` = the
+    push (m). The grid is read only where ``near[i]``, the vertex's last look-up, leaves it in doubt."""
+    out = ti.math.vec4(p, 0.0)
+    if not clear_of_body(near[i], lip, p, thickness):
+        s = body_distance(grid, origin, inv_h, p)
+        near[i] = ti.math.vec4(p, s.w)
+        gn = s.xyz.norm()
+        if s.w < thickness and gn > 1e-9:
+            push = thickness - s.w
+            out = ti.math.vec4(p + push * s.xyz / gn, push)
+    return out
+
+
+@ti.func
+def settle(x: ti.template(), dp: ti.template(), hits: ti.template(), push: ti.template(), grid: ti.template(),
+           origin: ti.template(), inv_h, lip, near: ti.template(), thickness):
+    """Each vertex with ``hits`` moved by the mean ``dp / hits`` of its summed corrections, then out of
+    the body (``project_out``), its largest push this substep kept in ``push``."""
+    for i in range(x.shape[0]):
+        if hits[i] > 0.0:
+            out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + dp[i] / hits[i])
+            x[i] = out.xyz
+            push[i] = ti.max(push[i], out.w)

@@ -60,7 +60,7 @@ import numpy as np
 import taichi as ti
 
 from kb.errors import InputError
-from physics.cloth.body_field import GRID, body_distance
+from physics.cloth.body_field import GRID, ORIGIN, body_distance
 from physics.cloth.model import ClothModel
 
 V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
@@ -269,7 +269,7 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
 
 
 @ti.func
-def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin, inv_h):
+def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.template(), inv_h):
     """The side of a contact between two layers whose normal ``nrm`` (at ``p``) faces the body's normal
     within ``FACING``: the higher layer outside (``lower_first``: the contact's first element is on the
     lower layer); else ``side``."""
@@ -282,12 +282,12 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin, inv_h):
 
 
 @ti.kernel
-def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
-              depth: ti.f32, friction: ti.f32, layer: I1, tri_layer: I1, layered: ti.i32, grid: GRID,
-              origin: ti.math.vec3, inv_h: ti.f32, dp: V3, hits: F1):
-    """Sum the corrections of the candidate (vertex, triangle) pairs' contacts into ``dp`` / ``hits``;
-    with ``layered``, a vertex and a triangle of different layers take their side from the layers
-    (``layered_side``)."""
+def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, edge: V2I, edge_pairs: V2I,
+              n_edge_pairs: ti.i32, thickness: ti.f32, depth: ti.f32, friction: ti.f32, layer: I1, tri_layer: I1,
+              layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, dp: V3, hits: F1):
+    """Sum the corrections of the candidate (vertex, triangle) pairs' contacts, then of the first
+    ``n_edge_pairs`` candidate (edge, edge) pairs', into ``dp`` / ``hits``; with ``layered``, elements of
+    different layers take their side from the layers (``layered_side``)."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
@@ -337,6 +337,11 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
         ti.atomic_add(hits[t[0]], 1.0)
         ti.atomic_add(hits[t[1]], 1.0)
         ti.atomic_add(hits[t[2]], 1.0)
+    for q in range(n_edge_pairs):
+        ab, cd = edge[edge_pairs[q][0]], edge[edge_pairs[q][1]]
+        if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
+            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, grid, origin, inv_h,
+                          dp, hits)
 
 
 @ti.func
@@ -403,8 +408,8 @@ def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, s
 
 @ti.func
 def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, thickness, depth,
-                  friction, layered, layer: ti.template(), grid: ti.template(), origin, inv_h, dp: ti.template(),
-                  hits: ti.template()):
+                  friction, layered, layer: ti.template(), grid: ti.template(), origin: ti.template(), inv_h,
+                  dp: ti.template(), hits: ti.template()):
     """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``; with
     ``layered``, edges of different layers take their side from the layers (``layered_side``)."""
     pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
@@ -486,18 +491,6 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                             if q < pairs.shape[0]:
                                 pairs[q] = ti.math.ivec2(e, f)
     return n_pairs[0]
-
-
-@ti.kernel
-def _edge_pairs(x: V3, x_prev: V3, inv_mass: F1, edge: V2I, pairs: V2I, n_pairs: ti.i32, thickness: ti.f32,
-                depth: ti.f32, friction: ti.f32, layer: I1, layered: ti.i32, grid: GRID, origin: ti.math.vec3,
-                inv_h: ti.f32, dp: V3, hits: F1):
-    """Add the contacts of the candidate (edge, edge) pairs to ``dp`` / ``hits``."""
-    for q in range(n_pairs):
-        ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
-        if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
-            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, grid, origin, inv_h,
-                          dp, hits)
 
 
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
@@ -608,14 +601,10 @@ class SpatialHash:
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
         self.candidates(x)
-        vt = self.near["triangles"]
-        body = (m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing)
-        _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.thickness, self.depth, friction, m.layer,
-                  m.tri_layer, int(self.layered), *body, self.dp, self.hits)
-        ee = self.near["edges"]
-        if edges and ee.n:
-            _edge_pairs(x, x_prev, m.inv_mass, m.dist_idx, ee.pairs, ee.n, m.thickness, self.depth, friction,
-                        m.layer, int(self.layered), *body, self.dp, self.hits)
+        vt, ee = self.near["triangles"], self.near["edges"]
+        _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.dist_idx, ee.pairs, ee.n if edges else 0,
+                  m.thickness, self.depth, friction, m.layer, m.tri_layer, int(self.layered), m.sdf_values,
+                  m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
 
     def candidates(self, x: ti.Ndarray) -> None:
         """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than

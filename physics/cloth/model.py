@@ -173,7 +173,8 @@ class ClothModel:
         values = np.asarray(sdf.values, dtype=f32)
         self.sdf_values = ti.ndarray(ti.f32, shape=values.shape)
         self.sdf_values.from_numpy(values)
-        self.sdf_origin = ti.math.vec3(*np.asarray(sdf.origin, dtype=float))
+        self.sdf_origin = _ndarray(np.asarray(sdf.origin, dtype=f32).reshape(1, 3), ti.f32, vec=3)
+        """The grid's first sample point (m), one ``vec3`` (``body_field.ORIGIN``)."""
         self.sdf_spacing = float(sdf.spacing)
         self.sdf_lipschitz = lipschitz(values, self.sdf_spacing)
         """How much the sampled body distance changes at most per metre (``body_field.lipschitz``)."""

@@ -18,10 +18,11 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
+import numpy as np
 import taichi as ti
 from tqdm import tqdm
 
-from physics.cloth.body_field import GRID, body_distance, clear_of_body
+from physics.cloth.body_field import GRID, ORIGIN, body_distance, clear_of_body, project_out, settle
 from physics.cloth.collision import SpatialHash
 from physics.cloth.model import ClothModel
 from physics.cloth.state import ClothState
@@ -39,29 +40,14 @@ thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dr
 that a taut edge on a convex part, a waistband round the hips, is left alone."""
 
 
-@ti.func
-def project_out(grid: ti.template(), origin, inv_h, lip, thickness, near: ti.template(), i, p):
-    """Vertex ``i`` at ``p`` moved out of the body to ``thickness`` along the SDF gradient; ``w`` = the
-    push (m). The grid is read only where ``near[i]``, the vertex's last look-up, leaves it in doubt."""
-    out = ti.math.vec4(p, 0.0)
-    if not clear_of_body(near[i], lip, p, thickness):
-        s = body_distance(grid, origin, inv_h, p)
-        near[i] = ti.math.vec4(p, s.w)
-        gn = s.xyz.norm()
-        if s.w < thickness and gn > 1e-9:
-            push = thickness - s.w
-            out = ti.math.vec4(p + push * s.xyz / gn, push)
-    return out
-
-
 @ti.kernel
 def _predict(x: V3, v: V3, x_prev: V3, inv_mass: F1, lam_d: F1, lam_b: V3, push: F1,
-             gravity: ti.math.vec3, dt: ti.f32, damping: ti.f32):
+             gravity: V3, dt: ti.f32, damping: ti.f32):
     for i in range(x.shape[0]):
         x_prev[i] = x[i]
         push[i] = 0.0
         if inv_mass[i] > 0.0:
-            v[i] = v[i] * ti.max(0.0, 1.0 - damping * dt) + gravity * dt
+            v[i] = v[i] * ti.max(0.0, 1.0 - damping * dt) + gravity[0] * dt
             x[i] += v[i] * dt
     for c in range(lam_d.shape[0]):
         lam_d[c] = 0.0
@@ -76,7 +62,7 @@ def _project(x: V3, inv_mass: F1, push: F1,
              bend_idx: I4, bend_coef: F4, bend_wsum: F1, n_bend: ti.i32, bend_alpha: ti.f32,
              lam_b: V3, imp_b: V3,
              vd_ptr: I1, vd_con: I1, vd_sign: F1, vb_ptr: I1, vb_con: I1, vb_coef: F1,
-             grid: GRID, origin: ti.math.vec3, inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32,
+             grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32,
              seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
     for c in range(n_dist):  # distance constraints: |xa - xb| = rest
         ab = dist_idx[c]
@@ -106,25 +92,27 @@ def _project(x: V3, inv_mass: F1, push: F1,
 
 
 @ti.kernel
-def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ti.math.vec3,
+def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32):
-    for i in range(x.shape[0]):
-        if hits[i] > 0.0:
-            out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + dp[i] / hits[i])
-            x[i] = out.xyz
-            push[i] = ti.max(push[i], out.w)
+    settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
 
 
-@ti.kernel
-def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRID, origin: ti.math.vec3,
-                   inv_h: ti.f32, lip: ti.f32, near: F4, clearance: ti.f32, dp: V3, hits: F1):
+@ti.func
+def clear(dp: ti.template(), hits: ti.template()):
+    for i in range(dp.shape[0]):
+        dp[i] = ti.math.vec3(0.0)
+        hits[i] = 0.0
+
+
+@ti.func
+def edge_contacts(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template(), n_edges, grid: ti.template(),
+                  origin: ti.template(), inv_h, lip, near: ti.template(), clearance, dp: ti.template(),
+                  hits: ti.template()):
     """Cloth edges (the first ``n_edges`` distance constraints) whose midpoint is within ``clearance``
     (m) of the body, as where an edge spans a concave part with its ends outside: the midpoint is
     pushed out to ``clearance`` along the SDF gradient, the ends sharing the push by inverse mass.
     The grid is read only where the ends' last look-ups (``near``) leave the midpoint in doubt."""
-    for i in range(x.shape[0]):
-        dp[i] = ti.math.vec3(0.0)
-        hits[i] = 0.0
+    clear(dp, hits)
     for e in range(n_edges):
         ab = dist_idx[e]
         mid = 0.5 * (x[ab[0]] + x[ab[1]])
@@ -142,9 +130,9 @@ def _edge_contacts(x: V3, inv_mass: F1, dist_idx: I2, n_edges: ti.i32, grid: GRI
             ti.atomic_add(hits[ab[1]], 1.0)
 
 
-@ti.kernel
-def _fit_lengths(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32, last: ti.i32, scale: ti.f32,
-                 longer_only: ti.template(), dp: V3, hits: F1):
+@ti.func
+def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template(), dist_rest: ti.template(), first,
+                last, scale, longer_only: ti.template(), dp: ti.template(), hits: ti.template()):
     """The distance constraints ``first``..``last`` projected each on its own (no mass splitting) to
     ``scale`` times their rest length, the ends sharing the correction by inverse mass; with
     ``longer_only`` only those longer than that are shortened. Two uses:
@@ -154,9 +142,7 @@ def _fit_lengths(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32
       The compliant XPBD sweeps alone let a seam that closes across the body drag its panel's edges
       several times their length through a limb, where the SDF pins their ends on either side (a
       shoulder seam wrapped under the arm)."""
-    for i in range(x.shape[0]):
-        dp[i] = ti.math.vec3(0.0)
-        hits[i] = 0.0
+    clear(dp, hits)
     for c in range(first, last):
         ab = dist_idx[c]
         d = x[ab[0]] - x[ab[1]]
@@ -172,7 +158,22 @@ def _fit_lengths(x: V3, inv_mass: F1, dist_idx: I2, dist_rest: F1, first: ti.i32
 
 
 @ti.kernel
-def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ti.math.vec3, inv_h: ti.f32,
+def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, n_edges: ti.i32, n_dist: ti.i32,
+            max_stretch: ti.f32, seam_scale: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32,
+            near: F4, thickness: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
+    """After the sweeps, each followed by its correction (``settle``): the cloth edges' strain limited
+    to ``max_stretch``, their midpoints kept ``clearance`` (m) out of the body, and the seams (the
+    distance constraints from ``n_edges`` on) fitted to ``seam_scale`` times their rest length."""
+    fit_lengths(x, inv_mass, dist_idx, dist_rest, 0, n_edges, max_stretch, True, dp, hits)
+    settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
+    edge_contacts(x, inv_mass, dist_idx, n_edges, grid, origin, inv_h, lip, near, clearance, dp, hits)
+    settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
+    fit_lengths(x, inv_mass, dist_idx, dist_rest, n_edges, n_dist, seam_scale, False, dp, hits)
+    settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
+
+
+@ti.kernel
+def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
             friction: ti.f32, dt: ti.f32, motion: ti.f32) -> ti.i32:
     moving = 0
     for i in range(x.shape[0]):
@@ -225,7 +226,8 @@ class ClothSolver:
                  relaxation: float = 1.5, edge_edge: str | None = "outline"):
         self.relaxation = float(relaxation)
         self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
-        self.gravity = ti.math.vec3(*gravity)
+        self._gravity = ti.Vector.ndarray(3, ti.f32, 1)
+        self.gravity = gravity
         self.seam_ramp = float(seam_ramp)
         self.hash = SpatialHash(model, edge_edge) if self_collision else None
         self.post_collision_passes: list[PostCollisionPass] = list(post_collision_passes or [])
@@ -241,6 +243,15 @@ class ClothSolver:
         self.n_seam = len(model.seam_pairs)
         self.dp, self.hits = ti.Vector.ndarray(3, ti.f32, model.n), ti.ndarray(ti.f32, model.n)
         self.moving = model.n
+
+    @property
+    def gravity(self) -> tuple[float, float, float]:
+        """m/s², settable (the pipeline switches it on once the seams are sewn)."""
+        return tuple(float(g) for g in self._gravity.to_numpy()[0])
+
+    @gravity.setter
+    def gravity(self, value: tuple[float, float, float]) -> None:
+        self._gravity.from_numpy(np.asarray(value, dtype=np.float32).reshape(1, 3))
 
     def seam_scale(self) -> float:
         """Current seam rest length as a fraction of the initial gap (1 → 0 over the ramp)."""
@@ -260,7 +271,7 @@ class ClothSolver:
         inv_h, lip = 1.0 / m.sdf_spacing, m.sdf_lipschitz
         for _ in range(self.substeps):
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
-                     self.gravity, h, m.material.damping)
+                     self._gravity, h, m.material.damping)
             scale = self.seam_scale()
             for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
@@ -274,16 +285,9 @@ class ClothSolver:
                     last = it == self.iterations - 1
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
                     self.correct(state, self.hash.dp, self.hash.hits)
-            _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, 0, m.n_dist - self.n_seam,
-                         m.material.max_stretch, True, self.dp, self.hits)
-            self.correct(state, self.dp, self.hits)
-            _edge_contacts(state.x, m.inv_mass, m.dist_idx, m.n_dist - self.n_seam, m.sdf_values, m.sdf_origin,
-                           inv_h, lip, self.near, EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
-            self.correct(state, self.dp, self.hits)
-            if self.n_seam:
-                _fit_lengths(state.x, m.inv_mass, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist, scale,
-                             False, self.dp, self.hits)
-                self.correct(state, self.dp, self.hits)
+            _limits(state.x, m.inv_mass, self.push, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist,
+                    m.material.max_stretch, scale, m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness,
+                    EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
             for post in self.post_collision_passes:
                 post(self, state)
             self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,
