@@ -1,4 +1,9 @@
-"""Shared fixtures: the third-party data in ../shared/data, read in place."""
+"""Shared fixtures: the third-party data in ../shared/data, read in place; and the order of the tests.
+
+The suite runs on two workers (pytest-xdist, ``--dist loadgroup``, see pyproject.toml): a module whose
+module-wide fixture is costly keeps its tests on one worker (``pytest.mark.xdist_group``), the others'
+tests are spread one by one. Those modules are collected first, so that the longest one (the scenario
+drapes, some 10 minutes) starts at once and the rest fill the other worker."""
 
 import os
 from pathlib import Path
@@ -14,3 +19,12 @@ def shared_data() -> Path:
     if not SHARED_DATA.is_dir():
         pytest.fail(f"shared test data not found at {SHARED_DATA}")
     return SHARED_DATA
+
+
+FIRST = ("test_scenarios.py", "test_pipeline.py")
+"""Modules with a costly module-wide fixture, longest first."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {name: k for k, name in enumerate(FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(FIRST)))

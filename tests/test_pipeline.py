@@ -10,6 +10,9 @@ from kb.store import GarmentStore
 from reasoning.classify import classify
 from seamantic.pipeline import import_with_geometry
 
+pytestmark = pytest.mark.xdist_group("pipeline")
+"""One worker imports the stores once (see conftest.py)."""
+
 MAIN = ("Dress", "Jumpsuit", "Skirt", "Trousers", "UpperGarment")
 LIBRARY = {"trousers": "Trousers", "shirt": "Shirt", "pullover": "Pullover", "dress": "Dress",
            "skirt": "Skirt", "jacket": "Jacket"}

@@ -21,6 +21,9 @@ from seamantic.scenarios import (
     run_scenarios,
 )
 
+pytestmark = pytest.mark.xdist_group("scenarios")
+"""One worker dresses them all once (see conftest.py)."""
+
 STEPS = 60
 EVERY = 3
 RADIUS = 0.02
