@@ -6,7 +6,7 @@ constraint, the inverse of a membrane stiffness); ``bending_stiffness`` N·m (is
 ``max_stretch`` the strain limit, the longest a cloth edge may get as a multiple of its rest length.
 The mesh's edges carry shear as well as stretch (a diagonal lengthens as the weave shears), so the
 limit is loose: it leaves the drape to the compliance and only stops the runaway stretch of a panel
-that a seam drags across the body (see ``physics.cloth.solver._fit_lengths``).
+that a seam drags across the body (see ``physics.cloth.solver.fit_lengths``).
 """
 
 from __future__ import annotations
