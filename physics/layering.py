@@ -61,6 +61,7 @@ from physics.cloth.collision import (
     cell_of,
     closest_on_segments,
     closest_on_triangle,
+    garments_apart,
     layer_bit,
 )
 from physics.cloth.solver import F1, I1, V3, ClothSolver
@@ -156,8 +157,7 @@ def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pair
         ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
         pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
         la, lc = layer[ab[0]], layer[cd[0]]
-        lo, hi = (ab[0], cd[0]) if la < lc else (cd[0], ab[0])
-        if la == lc or span[lo][1] >= span[hi][0]:
+        if la == lc or not garments_apart(span, ab[0], cd[0]):
             continue
         if (pb - pa).norm() < 1e-8 or (pd - pc).norm() < 1e-8:
             continue

@@ -161,7 +161,7 @@ def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray, se
     the cloth at most half a thickness per run, for the contacts to follow."""
     model.set_layer(layer)
     if semantic and solver.hash is not None:
-        solver.hash.layered = True
+        solver.hash.layered = "all"
         for check in solver.post_collision_passes:
             if isinstance(check, SemanticLayering):
                 check.max_move = 0.5 * model.thickness
@@ -181,8 +181,9 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
     per step of 1/60 s;
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
-    while it finds the layering clean). An outfit's ``switch`` recomputes the layers for
-    its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
+    while it finds the layering clean), and the cloth contacts between garments whose layers do not
+    interleave take their sides from the layers (``SpatialHash.layered``). An outfit's ``switch``
+    recomputes the layers for its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
     recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
     ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments
     (``<garment>.obj|.ply|.glb``), ``metrics.json`` and ``drape.png`` are written there at the end,
@@ -208,6 +209,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every)] if layered else []
     solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
                          self_collision=self_collision, post_collision_passes=passes)
+    if layered and solver.hash is not None:  # the semantic contacts: layers order the garments kept apart
+        solver.hash.layered = "apart"
     state = ClothState(model)
     frames: list[dict] = []
 

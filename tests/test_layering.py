@@ -149,14 +149,24 @@ def test_a_run_moves_no_vertex_more_than_max_move(sphere):
     assert check.corrected == 50 and 0.0004 < moved.max() <= 0.0005 + 1e-6
 
 
-@pytest.mark.parametrize("layered", [True, False])
-def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered):
+@pytest.mark.parametrize("layered, interleaved, in_order", [("all", False, True), ("apart", False, True),
+                                                         ("off", False, False), ("all", True, True),
+                                                         ("apart", True, False)])
+def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered, interleaved, in_order):
     """Layer 1 starts 1 mm under layer 0 (within the contacts' depth), no layering pass: with layered
-    sides the contacts push it out over layer 0; with the sides of the substep's start they keep it under."""
+    sides the contacts push it out over layer 0; with the sides of the substep's start they keep it
+    under. "apart" takes the layers' sides only between garments whose layers do not interleave: with
+    a patch of layer 2 on the lower square's garment (at the sphere's side), the two garments
+    interleave and the start's side holds."""
     lower, t = square(9, 0.06, RADIUS + 0.01)
     upper, _ = square(9, 0.06, RADIUS + 0.009, x0=0.0031, z0=0.0043)
-    v, layer = np.vstack([lower, upper]), np.repeat([0, 1], len(lower))
-    model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), layer, layer, sphere, thickness=THICKNESS)
+    patch, tp = square(3, 0.02, 0.0)
+    patch = patch[:, [1, 2, 0]] + [RADIUS + 0.01, 0.0, 0.0]  # upright, off the sphere's +x side
+    v = np.vstack([lower, upper] + ([patch] if interleaved else []))
+    tris = np.vstack([t, t + len(lower)] + ([tp + 2 * len(lower)] if interleaved else []))
+    layer = np.repeat([0, 1, 2], [len(lower), len(upper), len(patch) if interleaved else 0])
+    garment = np.repeat([0, 1, 0], [len(lower), len(upper), len(patch) if interleaved else 0])
+    model = ClothModel(v, tris, np.zeros((0, 2)), garment, layer, sphere, thickness=THICKNESS)
     state = ClothState(model)
     solver = ClothSolver(model, substeps=4, iterations=4, gravity=(0.0, 0.0, 0.0))
     solver.hash.layered = layered
@@ -165,7 +175,7 @@ def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered):
     x = state.positions()
     centre = np.linalg.norm(x[:, [0, 2]], axis=1) < 0.015
     gap = x[centre & (layer == 1), 1].mean() - x[centre & (layer == 0), 1].mean()
-    assert (gap > 0.5 * THICKNESS) if layered else (gap < 0)
+    assert (gap > 0.5 * THICKNESS) if in_order else (gap < 0)
 
 
 def test_bad_settings_are_input_errors(sphere):
@@ -173,6 +183,8 @@ def test_bad_settings_are_input_errors(sphere):
     model = ClothModel(v, t, np.zeros((0, 2)), layer, layer, sphere)
     with pytest.raises(InputError, match="unknown layering mode 'swap'"):
         SemanticLayering(model, mode="swap")
+    with pytest.raises(InputError, match="unknown layered sides 'some'"):
+        SpatialHash(model).layered = "some"
     with pytest.raises(InputError, match="radius must be positive"):
         SemanticLayering(model, radius=0.0)
     with pytest.raises(InputError, match="'clean_every' must be at least 1"):

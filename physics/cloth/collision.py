@@ -16,12 +16,14 @@ ends sharing the push by their weights on the segments and inverse mass, with th
 Seams running edge through edge (two folds crossing, no vertex near the other's triangles) are seen
 only by these.
 
-Layered sides (``SpatialHash.layered``): a contact between two layers whose normal faces the body's
-takes its side from the layers, the higher one outside, so that a crossing within ``depth`` is pushed
-into the layers' order rather than kept. It is off by default: while the layers hold, the start of
-the substep knows the side better (a collar sewn to a shirt's neckline under a pullover's must stay
-under that neckline near its seam, and layered sides would push it through). Once the dressing order
-changes, the sides the cloth had are the old order's, and the pipeline turns it on.
+Layered sides (``SpatialHash.layered``, ``LAYERED``): a contact between two layers whose normal faces
+the body's takes its side from the layers, the higher one outside, so that a crossing within ``depth``
+is pushed into the layers' order rather than kept. It is off by default (purely geometric contacts).
+The pipeline's semantic handling takes it for the contacts between garments whose layers do not
+interleave; for the others, the start of the substep knows the side better (a collar sewn to a
+shirt's neckline under a pullover's must stay under that neckline near its seam, and layered sides
+would push it through). Once the dressing order changes, the sides the cloth had are the old order's,
+and the pipeline takes it for every contact between layers.
 
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
@@ -79,6 +81,10 @@ NEAR_SLACK = 0.5
 EDGE_CELLS = 2.0
 """The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
 the lookups few."""
+LAYERED = {"off": 0, "apart": 1, "all": 2}
+"""``SpatialHash.layered``: no contact takes its side from the layers; those between two garments whose
+layers do not interleave (``garments_apart``) do; every contact between two layers does (once the
+dressing order changed, the sides the cloth had are the old order's)."""
 FACING = 0.5
 """With layered sides, the least |cos| between a contact's normal and the body's normal for its side to
 follow the layers (below it, a fold standing off the body, the side stays the substep's start)."""
@@ -269,6 +275,21 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
 
 
 @ti.func
+def garments_apart(span: ti.template(), i, j):
+    """Whether the garments of vertices ``i`` and ``j`` have layers that do not interleave: every layer
+    of one below every layer of the other (``span``: each vertex's garment's lowest and highest layer,
+    ``ClothModel.garment_layers``)."""
+    return span[i][1] < span[j][0] or span[j][1] < span[i][0]
+
+
+@ti.func
+def takes_layers(layered, layer: ti.template(), span: ti.template(), i, j):
+    """Whether a contact between vertex ``i``'s element and vertex ``j``'s takes its side from the
+    layers (``LAYERED``)."""
+    return layer[i] != layer[j] and (layered == 2 or (layered == 1 and garments_apart(span, i, j)))
+
+
+@ti.func
 def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.template(), inv_h):
     """The side of a contact between two layers whose normal ``nrm`` (at ``p``) faces the body's normal
     within ``FACING``: the higher layer outside (``lower_first``: the contact's first element is on the
@@ -283,11 +304,11 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.temp
 
 @ti.kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, edge: V2I, edge_pairs: V2I,
-              n_edge_pairs: ti.i32, thickness: ti.f32, depth: ti.f32, friction: ti.f32, layer: I1, tri_layer: I1,
+              n_edge_pairs: ti.i32, thickness: ti.f32, depth: ti.f32, friction: ti.f32, layer: I1, span: V2I,
               layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, dp: V3, hits: F1):
     """Sum the corrections of the candidate (vertex, triangle) pairs' contacts, then of the first
-    ``n_edge_pairs`` candidate (edge, edge) pairs', into ``dp`` / ``hits``; with ``layered``, elements of
-    different layers take their side from the layers (``layered_side``)."""
+    ``n_edge_pairs`` candidate (edge, edge) pairs', into ``dp`` / ``hits``; per ``layered``
+    (``LAYERED``), elements of different layers take their side from the layers (``layered_side``)."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
@@ -312,8 +333,8 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
             continue
         p0 = x_prev[i]
         side = 1.0 if (p0 - a0).dot(nrm0) >= 0.0 else -1.0
-        if layered and layer[i] != tri_layer[pairs[q][1]]:
-            side = layered_side(side, nrm, p, layer[i] < tri_layer[pairs[q][1]], grid, origin, inv_h)
+        if takes_layers(layered, layer, span, i, t[0]):
+            side = layered_side(side, nrm, p, layer[i] < layer[t[0]], grid, origin, inv_h)
         d = side * s
         if d >= thickness or d < -depth:
             continue
@@ -340,8 +361,8 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
     for q in range(n_edge_pairs):
         ab, cd = edge[edge_pairs[q][0]], edge[edge_pairs[q][1]]
         if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
-            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, grid, origin, inv_h,
-                          dp, hits)
+            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, span, grid, origin,
+                          inv_h, dp, hits)
 
 
 @ti.func
@@ -408,10 +429,10 @@ def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, s
 
 @ti.func
 def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, thickness, depth,
-                  friction, layered, layer: ti.template(), grid: ti.template(), origin: ti.template(), inv_h,
-                  dp: ti.template(), hits: ti.template()):
-    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``; with
-    ``layered``, edges of different layers take their side from the layers (``layered_side``)."""
+                  friction, layered, layer: ti.template(), span: ti.template(), grid: ti.template(),
+                  origin: ti.template(), inv_h, dp: ti.template(), hits: ti.template()):
+    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``; per
+    ``layered`` (``LAYERED``), edges of different layers take their side from the layers (``layered_side``)."""
     pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
     u, v = pb - pa, pd - pc
     st = closest_on_segments(pa, pb, pc, pd)
@@ -422,7 +443,7 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
     sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
     nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
     side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
-    if layered and layer[ab[0]] != layer[cd[0]]:
+    if takes_layers(layered, layer, span, ab[0], cd[0]):
         side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], grid, origin, inv_h)
     d = side * dist
     if dist < ti.max(thickness, depth) and nrm.norm() > 0.5 and d < thickness and d >= -depth:
@@ -530,10 +551,9 @@ class SpatialHash:
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
     docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
-    ``model.dist_idx``. ``rebuilds`` counts the candidate searches. ``layered`` (settable between
-    steps): contacts between layers take their side from ``model.layer`` (``layered_side``) instead
-    of the substep's start, as after the dressing order changed, when the start's sides are the old
-    order's.
+    ``model.dist_idx``. ``rebuilds`` counts the candidate searches. ``layered`` (one of ``LAYERED``,
+    settable between steps): which contacts between layers take their side from ``model.layer``
+    (``layered_side``) instead of the substep's start.
     """
 
     def __init__(self, model: ClothModel, edge_edge: str | None = "outline"):
@@ -557,7 +577,7 @@ class SpatialHash:
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
         self.rebuilds = 0
-        self.layered = False
+        self.layered = "off"
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.hits = ti.ndarray(ti.f32, shape=model.n)
         self.left_out = ti.ndarray(ti.i32, shape=2)
@@ -579,6 +599,17 @@ class SpatialHash:
             self.e_start, self.e_count, self.e_cursor = _table(self.n_check)
             self.e_ids = ti.ndarray(ti.i32, shape=4 * max(self.n_check, 1))
             self.e_keys = ti.ndarray(ti.i64, shape=4 * max(self.n_check, 1))
+
+    @property
+    def layered(self) -> str:
+        """Which contacts between layers take their side from the layers (one of ``LAYERED``)."""
+        return self._layered
+
+    @layered.setter
+    def layered(self, value: str) -> None:
+        if value not in LAYERED:
+            raise InputError(f"unknown layered sides {value!r}; use one of {', '.join(LAYERED)}")
+        self._layered = value
 
     def build(self, x: ti.Ndarray) -> None:
         """Make the feature lists valid at positions ``x``: list each triangle in the cells its box,
@@ -603,7 +634,7 @@ class SpatialHash:
         self.candidates(x)
         vt, ee = self.near["triangles"], self.near["edges"]
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.dist_idx, ee.pairs, ee.n if edges else 0,
-                  m.thickness, self.depth, friction, m.layer, m.tri_layer, int(self.layered), m.sdf_values,
+                  m.thickness, self.depth, friction, m.layer, m.garment_layers, LAYERED[self._layered], m.sdf_values,
                   m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
 
     def candidates(self, x: ti.Ndarray) -> None:
