@@ -27,10 +27,11 @@ edges passes through them (a shirt's side seam rising out through a waistband ju
 edge). So the same rule holds at the closest points of the pairs of edges of two layers that the
 contacts list (``SpatialHash.near["edges"]``: the outline edges against every edge, within the
 contact band): a wrong pair's points move half the gap each along the body normal, whatever the mode.
-Only pairs of two garments whose layers do not interleave (every layer of one below every layer of the
-other) take it: a garment with a part over another and a part under it (a shirt whose collar lies
-over a pullover) must rise from under it near the seam, and this rule would tear it there. Such
-pairs are left to the vertices' rule. A solver without cloth contacts lists no edges, and this rule
+Only pairs whose layers do not interleave there take it (every layer of one's cloth within
+``LAYER_REACH`` along it below every layer of the other's, ``ClothModel.layer_span``): a garment with a
+part over another and a part under it (a shirt whose collar lies over a pullover) rises from under it
+near the seam between its parts, and this rule would tear it there. Such pairs are left to the
+vertices' rule. A solver without cloth contacts lists no edges, and this rule
 is off.
 
 Corrections are averaged per vertex (Jacobi), pinned vertices (zero inverse mass) stay, and every
@@ -61,7 +62,7 @@ from physics.cloth.collision import (
     cell_of,
     closest_on_segments,
     closest_on_triangle,
-    garments_apart,
+    layers_apart,
     layer_bit,
 )
 from physics.cloth.solver import F1, I1, V3, ClothSolver
@@ -147,8 +148,8 @@ def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pair
                       radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
     """The rule for edge pairs of two layers (the contacts' candidates) whose closest points are within
-    ``radius``, of two garments whose layers do not interleave (``span``: a vertex's garment's lowest
-    and highest layer; the lower garment's all below the higher's): the lower edge's point must lie
+    ``radius``, whose layers do not interleave (``span``: a vertex's lowest and highest layer of its
+    garment's cloth nearby; the lower one's all below the higher's): the lower edge's point must lie
     ``thickness`` closer to the body than the higher's. Each wrong pair's points move half the gap
     apart (at most ``max_move`` in all) along the body normal, shared by the edges' ends by their
     weights and inverse masses, into ``dp`` / ``hits``; returns how many pairs were wrong."""
@@ -157,7 +158,7 @@ def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pair
         ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
         pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
         la, lc = layer[ab[0]], layer[cd[0]]
-        if la == lc or not garments_apart(span, ab[0], cd[0]):
+        if la == lc or not layers_apart(span, ab[0], cd[0]):
             continue
         if (pb - pa).norm() < 1e-8 or (pd - pc).norm() < 1e-8:
             continue
@@ -248,7 +249,7 @@ class SemanticLayering:
         if hashed.n_edge:
             hashed.candidates(state.x)
             ee = hashed.near["edges"]
-            self.corrected += _edge_corrections(state.x, m.inv_mass, m.dist_idx, m.layer, m.garment_layers, ee.pairs,
+            self.corrected += _edge_corrections(state.x, m.inv_mass, m.dist_idx, m.layer, m.layer_span, ee.pairs,
                                                 ee.n, self.radius, m.thickness, self.max_move, *body, hashed.dp,
                                                 hashed.hits)
         if self.corrected:

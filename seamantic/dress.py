@@ -181,8 +181,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
     per step of 1/60 s;
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
-    while it finds the layering clean), and the cloth contacts between garments whose layers do not
-    interleave take their sides from the layers (``SpatialHash.layered``). An outfit's ``switch``
+    while it finds the layering clean), and the cloth contacts between layers that do not interleave
+    there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``). An outfit's ``switch``
     recomputes the layers for its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
     recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
     ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments

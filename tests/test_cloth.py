@@ -188,6 +188,8 @@ def test_bad_input_names_the_problem(sphere):
                    sphere, name="skirt")
     with pytest.raises(InputError, match="unknown material 'silk'"):
         ClothModel(v, t, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere, material="silk")
+    with pytest.raises(InputError, match="skirt: layer reach must be at least 0, got -0.01"):
+        ClothModel(v, t, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere, layer_reach=-0.01, name="skirt")
 
 
 def test_edge_through_body_is_found(sphere):

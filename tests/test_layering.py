@@ -149,24 +149,41 @@ def test_a_run_moves_no_vertex_more_than_max_move(sphere):
     assert check.corrected == 50 and 0.0004 < moved.max() <= 0.0005 + 1e-6
 
 
-@pytest.mark.parametrize("layered, interleaved, in_order", [("all", False, True), ("apart", False, True),
-                                                         ("off", False, False), ("all", True, True),
-                                                         ("apart", True, False)])
-def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered, interleaved, in_order):
+def test_layer_spans_widen_near_a_seam_between_layers(sphere):
+    """A panel of layer 2 sewn to a panel of layer 0 of the same garment (a collar on a shirt): the
+    vertices within the reach of the seam along the cloth, on either side, span both layers; the
+    rest, and another garment's, span their own. ``set_layer`` recomputes them."""
+    a, t = square(5, 0.04, RADIUS + 0.01)  # columns 1 cm apart, x = -0.02 .. 0.02
+    b, c = a + [0.05, 0.0, 0.0], a + [0.0, 0.0, 0.05]
+    seam = np.column_stack([np.flatnonzero(a[:, 0] > 0.015), 25 + np.flatnonzero(b[:, 0] < 0.035)])
+    layer, garment = np.repeat([0, 2, 1], 25), np.repeat([0, 0, 1], 25)
+    model = ClothModel(np.vstack([a, b, c]), np.vstack([t, t + 25, t + 50]), seam, garment, layer, sphere,
+                       layer_reach=0.015)
+    near = np.r_[a[:, 0] > 0.005, b[:, 0] < 0.045, np.zeros(25, bool)]
+    span = model.layer_span.to_numpy()
+    assert np.array_equal(span[near], np.tile([0, 2], (near.sum(), 1)))
+    assert np.array_equal(span[~near], np.column_stack([layer, layer])[~near])
+    model.set_layer(np.repeat([0, 0, 1], 25))
+    assert np.array_equal(model.layer_span.to_numpy(), np.repeat([[0, 0], [0, 0], [1, 1]], 25, axis=0))
+
+
+@pytest.mark.parametrize("layered, reach, in_order", [("all", None, True), ("apart", None, True), ("off", None, False),
+                                                      ("all", 0.1, True), ("apart", 0.1, False),
+                                                      ("apart", 0.01, True)])
+def test_layered_contacts_put_a_shallow_crossing_in_order(sphere, layered, reach, in_order):
     """Layer 1 starts 1 mm under layer 0 (within the contacts' depth), no layering pass: with layered
     sides the contacts push it out over layer 0; with the sides of the substep's start they keep it
-    under. "apart" takes the layers' sides only between garments whose layers do not interleave: with
-    a patch of layer 2 on the lower square's garment (at the sphere's side), the two garments
-    interleave and the start's side holds."""
+    under. "apart" takes the layers' sides only where the layers do not interleave: with ``reach``,
+    the lower square's +x edge is of layer 2 (a part of its garment over the other), and within
+    ``reach`` of it along the cloth the garments interleave and the start's side holds (the centre
+    lies 3 cm from that edge)."""
     lower, t = square(9, 0.06, RADIUS + 0.01)
     upper, _ = square(9, 0.06, RADIUS + 0.009, x0=0.0031, z0=0.0043)
-    patch, tp = square(3, 0.02, 0.0)
-    patch = patch[:, [1, 2, 0]] + [RADIUS + 0.01, 0.0, 0.0]  # upright, off the sphere's +x side
-    v = np.vstack([lower, upper] + ([patch] if interleaved else []))
-    tris = np.vstack([t, t + len(lower)] + ([tp + 2 * len(lower)] if interleaved else []))
-    layer = np.repeat([0, 1, 2], [len(lower), len(upper), len(patch) if interleaved else 0])
-    garment = np.repeat([0, 1, 0], [len(lower), len(upper), len(patch) if interleaved else 0])
-    model = ClothModel(v, tris, np.zeros((0, 2)), garment, layer, sphere, thickness=THICKNESS)
+    layer, garment = np.repeat([0, 1], len(lower)), np.repeat([0, 1], len(lower))
+    if reach is not None:
+        layer[: len(lower)][lower[:, 0] > 0.029] = 2
+    model = ClothModel(np.vstack([lower, upper]), np.vstack([t, t + len(lower)]), np.zeros((0, 2)), garment, layer,
+                       sphere, thickness=THICKNESS, layer_reach=reach or 0.0)
     state = ClothState(model)
     solver = ClothSolver(model, substeps=4, iterations=4, gravity=(0.0, 0.0, 0.0))
     solver.hash.layered = layered
@@ -244,16 +261,17 @@ def test_an_edge_through_a_higher_layers_outline_is_put_under_it(sphere, edge_ed
     """A lower strip rises out through a higher patch 5 mm inside its outline edge, as a shirt's side
     seam through a waistband: no vertex lies within the search radius of the other layer, so only the
     rule for edge pairs sees it. It puts the strip under the outline in a few runs of the pass. The
-    crossing stays without the contacts' edge candidates, and where the patch's garment has a part
-    (``under``, far off) below the strip's layer, as a collar's shirt has under a pullover."""
+    crossing stays without the contacts' edge candidates, and where the patch is sewn to a part of its
+    garment (``under``, off to the side) below the strip's layer, as a collar to a shirt under a
+    pullover: within the layer reach of that seam the layers interleave."""
     upper, t = square(2, 0.06, RADIUS + 0.03, x0=-0.03)  # x in [-0.06, 0]: its outline edge at x = 0
     x, z = np.array([-0.03, 0.05, 0.05, -0.03]), np.array([-0.005, -0.005, 0.005, 0.005])
     lower = np.column_stack([x, RADIUS + 0.02 + 0.4 * (x + 0.03), z])  # 1 cm under the patch at x = -0.03
     far, _ = square(2, 0.02, RADIUS + 0.02, x0=0.1, z0=0.1)  # the patch's garment's other part
     v = np.vstack([upper, lower, far])
     layer, garment = np.repeat([2, 1, 0 if under else 2], 4), np.repeat([1, 0, 1], 4)
-    model = ClothModel(v, np.vstack([t, t + 4, t + 8]), np.zeros((0, 2)), garment, layer, sphere,
-                       thickness=THICKNESS)
+    seam = np.column_stack([np.arange(4), 8 + np.arange(4)])  # the patch sewn corner to corner to its other part
+    model = ClothModel(v, np.vstack([t, t + 4, t + 8]), seam, garment, layer, sphere, thickness=THICKNESS)
     state = ClothState(model)
     solver, check = ClothSolver(model, edge_edge=edge_edge), SemanticLayering(model, radius=SEARCH)
     assert cloth_intersections(v, model.triangles, garment) > 0

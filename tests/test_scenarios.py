@@ -43,10 +43,9 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig6": "the collar's first rows above its seam stay under the pullover's round neckline, which lies on "
-            "the shirt's as high as it (0.2-0.5 % violation, the collar mostly under the pullover where they "
-            "overlap), and in some runs 0-4 crossing pairs at the right armpit (shirt sleeve and pullover); "
-            "the solver's float atomics make runs differ",
+    "fig6": "the neckline is clean, but two-thread runs may end with crossing pairs where the shirt's sleeve "
+            "meets the pullover's front at the armpits (4-10 pairs in 2 of 4 runs), or at a cuff or the back "
+            "of the waist; the solver's float atomics make runs differ",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
             "each within 3-9 steps); a run may end on one",
 }
@@ -75,11 +74,20 @@ def test_fig5_follows_the_reversed_order(dressed):
     assert fig4.mean_gap_mm > 0 > fig5.mean_gap_mm
 
 
-@pytest.mark.xfail(reason=KNOWN["fig6"], strict=False)
-def test_fig6_pullover_over_shirt_and_trousers_collar_over_pullover(dressed):
+def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
+    """The pullover lies over the shirt and the trousers; the collar, stated over everything, rises from
+    the shirt's neckline above the pullover's lower one and is nowhere under the pullover."""
     for inner in ("shirt", "trousers"):
         pullover = order(dressed, "fig6", ["pullover"], [inner, "shirt/collar"] if inner == "shirt" else [inner])
         assert pullover.vertices > 50 and pullover.in_order_pct >= 95, inner
+    collar = order(dressed, "fig6", ["shirt/collar"], ["pullover"])
+    assert collar.vertices == 0 or (collar.in_order_pct >= 90 and collar.mean_gap_mm > 0)
+
+
+@pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline; lying over the pullover "
+                          "needs a turn-down collar with a roll line, which flat rest-shape bending cannot hold",
+                   strict=False)
+def test_fig6_collar_lies_over_the_pullover(dressed):
     collar = order(dressed, "fig6", ["shirt/collar"], ["pullover"])
     assert collar.vertices > 5 and collar.in_order_pct >= 90 and collar.mean_gap_mm > 0
 

@@ -19,11 +19,12 @@ only by these.
 Layered sides (``SpatialHash.layered``, ``LAYERED``): a contact between two layers whose normal faces
 the body's takes its side from the layers, the higher one outside, so that a crossing within ``depth``
 is pushed into the layers' order rather than kept. It is off by default (purely geometric contacts).
-The pipeline's semantic handling takes it for the contacts between garments whose layers do not
-interleave; for the others, the start of the substep knows the side better (a collar sewn to a
-shirt's neckline under a pullover's must stay under that neckline near its seam, and layered sides
-would push it through). Once the dressing order changes, the sides the cloth had are the old order's,
-and the pipeline takes it for every contact between layers.
+The pipeline's semantic handling takes it for the contacts between cloth whose layers do not
+interleave there (``layers_apart``: each vertex's span of its garment's layers within
+``model.LAYER_REACH`` along the cloth); near a seam between two layers the start of the substep knows
+the side better (a collar sewn to a shirt's neckline rises from under what lies over the shirt there,
+and layered sides would push it through). Once the dressing order changes, the sides the cloth had
+are the old order's, and the pipeline takes it for every contact between layers.
 
 The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
 buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
@@ -82,8 +83,8 @@ EDGE_CELLS = 2.0
 """The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
 the lookups few."""
 LAYERED = {"off": 0, "apart": 1, "all": 2}
-"""``SpatialHash.layered``: no contact takes its side from the layers; those between two garments whose
-layers do not interleave (``garments_apart``) do; every contact between two layers does (once the
+"""``SpatialHash.layered``: no contact takes its side from the layers; those between cloth whose layers
+do not interleave there (``layers_apart``) do; every contact between two layers does (once the
 dressing order changed, the sides the cloth had are the old order's)."""
 FACING = 0.5
 """With layered sides, the least |cos| between a contact's normal and the body's normal for its side to
@@ -275,10 +276,10 @@ def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32
 
 
 @ti.func
-def garments_apart(span: ti.template(), i, j):
-    """Whether the garments of vertices ``i`` and ``j`` have layers that do not interleave: every layer
-    of one below every layer of the other (``span``: each vertex's garment's lowest and highest layer,
-    ``ClothModel.garment_layers``)."""
+def layers_apart(span: ti.template(), i, j):
+    """Whether the cloth around vertices ``i`` and ``j`` has layers that do not interleave: every layer
+    of one below every layer of the other (``span``: each vertex's lowest and highest layer of its
+    garment's cloth nearby, ``ClothModel.layer_span``)."""
     return span[i][1] < span[j][0] or span[j][1] < span[i][0]
 
 
@@ -286,7 +287,7 @@ def garments_apart(span: ti.template(), i, j):
 def takes_layers(layered, layer: ti.template(), span: ti.template(), i, j):
     """Whether a contact between vertex ``i``'s element and vertex ``j``'s takes its side from the
     layers (``LAYERED``)."""
-    return layer[i] != layer[j] and (layered == 2 or (layered == 1 and garments_apart(span, i, j)))
+    return layer[i] != layer[j] and (layered == 2 or (layered == 1 and layers_apart(span, i, j)))
 
 
 @ti.func
@@ -634,7 +635,7 @@ class SpatialHash:
         self.candidates(x)
         vt, ee = self.near["triangles"], self.near["edges"]
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.dist_idx, ee.pairs, ee.n if edges else 0,
-                  m.thickness, self.depth, friction, m.layer, m.garment_layers, LAYERED[self._layered], m.sdf_values,
+                  m.thickness, self.depth, friction, m.layer, m.layer_span, LAYERED[self._layered], m.sdf_values,
                   m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
 
     def candidates(self, x: ti.Ndarray) -> None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import taichi as ti
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from kb.errors import InputError
 from physics.cloth import init
@@ -54,6 +56,10 @@ MIN_BEND_ANGLE = 5.0
 edge is left out. Such slivers (an outline edge far shorter than the mesh's, kept as the file has it)
 have cotangent weights that blow up and, with the sliver's tiny mass, make the constraint rigid, so
 that the Jacobi sweeps overshoot and diverge; the sliver's edges still hold it."""
+LAYER_REACH = 0.04
+"""Metres along the cloth (through its seams) from a pattern of another layer of the same garment
+within which a vertex's layer span takes that layer too (``ClothModel.layer_span``): a collar sewn to a
+shirt's neckline rises past what lies over the shirt there."""
 
 
 def _bending_weights(rest: np.ndarray, stencils: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -88,15 +94,19 @@ class ClothModel:
         material: a :class:`Material` or a preset name.
         rest: (n, 2) or (n, 3) flat rest shape (the 2D sewing patterns); defaults to ``vertices``.
         thickness: cloth thickness in metres, kept between the cloth and the body and between layers.
+        layer_reach: metres along the cloth over which a seam between two layers widens the vertices'
+            layer spans (``layer_span``, ``LAYER_REACH``).
         name: names the input in error messages.
     """
 
     def __init__(self, vertices: np.ndarray, triangles: np.ndarray, seam_pairs: np.ndarray,
                  garment_id: np.ndarray, layer: np.ndarray, sdf, material: Material | str = "cotton",
-                 rest: np.ndarray | None = None, thickness: float = 0.003, name: str = "cloth"):
+                 rest: np.ndarray | None = None, thickness: float = 0.003,
+                 layer_reach: float = LAYER_REACH, name: str = "cloth"):
         init()
         self.material = preset(material) if isinstance(material, str) else material
         self.thickness = float(thickness)
+        self.layer_reach = float(layer_reach)
         self.sdf = sdf
         self.vertices = np.asarray(vertices, dtype=np.float64)
         self.triangles = np.asarray(triangles, dtype=np.int32).reshape(-1, 3)
@@ -143,6 +153,11 @@ class ClothModel:
         partner = np.full(n, -1, dtype=np.int32)
         partner[self.seam_pairs[:, 0]], partner[self.seam_pairs[:, 1]] = self.seam_pairs[:, 1], self.seam_pairs[:, 0]
         self.seam_partner = partner
+        ends = np.concatenate([self.edges, self.seam_pairs])
+        length = np.r_[rest_len[: len(self.edges)], np.full(len(self.seam_pairs), 1e-9)]  # 0 would be no edge
+        within = self.garment_id[ends[:, 0]] == self.garment_id[ends[:, 1]]
+        self._cloth = coo_matrix((length[within], ends[within].T), shape=(n, n)).tocsr()
+        """The cloth's edges and seams as a graph, rest lengths (m) as weights (``layer_span``)."""
 
         f32, i32 = np.float32, np.int32
         self.inv_mass = _ndarray(w.astype(f32), ti.f32)
@@ -162,9 +177,10 @@ class ClothModel:
         self.layer = _ndarray(np.zeros(n, dtype=i32), ti.i32)
         self.tri_layer = _ndarray(np.zeros(len(self.triangles), dtype=i32), ti.i32)
         """Each triangle's layer: that of its first vertex (a triangle lies within one pattern)."""
-        self.garment_layers = _ndarray(np.zeros((n, 2), dtype=i32), ti.i32, vec=2)
-        """Each vertex's garment's lowest and highest layer (they differ where a pattern-level order puts
-        a part of the garment over another garment, a collar over a pullover)."""
+        self.layer_span = _ndarray(np.zeros((n, 2), dtype=i32), ti.i32, vec=2)
+        """Each vertex's lowest and highest layer of its garment's cloth within ``layer_reach`` of it
+        along the cloth: they differ near a seam between two layers (where a pattern-level order puts
+        a collar over a pullover, the collar's rows by its seam and the shirt's by its neckline)."""
         self.garment = _ndarray(self.garment_id, ti.i32)
         self.layer_version = -1
         """How many times ``set_layer`` changed the layers since the first."""
@@ -195,6 +211,8 @@ class ClothModel:
             raise InputError(f"{name}: garment_id and layer need one entry per vertex ({n})")
         if self.thickness <= 0:
             raise InputError(f"{name}: thickness must be positive, got {self.thickness}")
+        if not self.layer_reach >= 0:
+            raise InputError(f"{name}: layer reach must be at least 0, got {self.layer_reach}")
 
     def set_layer(self, layer: np.ndarray) -> None:
         """Replace the per-vertex layer numbers (0 = innermost); allowed between steps."""
@@ -202,14 +220,25 @@ class ClothModel:
         if layer.shape != (self.n,):
             raise InputError(f"layer needs one entry per vertex ({self.n}), got shape {layer.shape}")
         self.layer.from_numpy(layer)
-        size = self.garment_id.max(initial=0) + 1
-        low, high = np.full(size, np.iinfo(np.int32).max, dtype=np.int32), np.full(size, -1, dtype=np.int32)
-        np.minimum.at(low, self.garment_id, layer)
-        np.maximum.at(high, self.garment_id, layer)
-        self.garment_layers.from_numpy(np.column_stack([low, high])[self.garment_id])
+        self.layer_span.from_numpy(self._spans(layer))
         self.layer_version += 1
         if len(self.triangles):
             self.tri_layer.from_numpy(layer[self.triangles[:, 0]])
+
+    def _spans(self, layer: np.ndarray) -> np.ndarray:
+        """(n, 2) ``layer_span``: for each layer of a garment that has several, the vertices within
+        ``layer_reach`` of it along the cloth take it into their span."""
+        low, high = layer.copy(), layer.copy()
+        size = self.garment_id.max(initial=0) + 1
+        first, last = np.full(size, np.iinfo(np.int32).max), np.full(size, -1)
+        np.minimum.at(first, self.garment_id, layer)
+        np.maximum.at(last, self.garment_id, layer)
+        several = (first < last)[self.garment_id]
+        for value in np.unique(layer[several]):
+            near = dijkstra(self._cloth, directed=False, indices=np.flatnonzero(several & (layer == value)),
+                            limit=self.layer_reach, min_only=True) <= self.layer_reach
+            low[near], high[near] = np.minimum(low[near], value), np.maximum(high[near], value)
+        return np.column_stack([low, high])
 
     def layers(self) -> np.ndarray:
         """The current per-vertex layer numbers."""
