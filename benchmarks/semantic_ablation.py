@@ -7,6 +7,7 @@ violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pa
 Prints the wall time and peak RSS.
 
     python benchmarks/semantic_ablation.py [--out DIR] [--edge-length 0.03] [--max-steps 90] [--self-collision]
+        [--edge-contacts outline|garments|all]
 """
 
 import argparse
@@ -14,6 +15,7 @@ import resource
 import time
 from pathlib import Path
 
+from physics.cloth.collision import EDGE_MODES
 from seamantic.dress import load_outfit
 from seamantic.scenarios import (
     EDGE_LENGTH,
@@ -43,15 +45,17 @@ def main() -> None:
     parser.add_argument("--edge-length", type=float, default=EDGE_LENGTH, metavar="M")
     parser.add_argument("--max-steps", type=int, default=MAX_STEPS, metavar="N")
     parser.add_argument("--self-collision", action="store_true", help="the solver's cloth contacts on in both runs")
+    parser.add_argument("--edge-contacts", choices=[m for m in EDGE_MODES if m], default="outline",
+                        help="edges the cloth contacts check edge to edge (seamantic dress --edge-contacts)")
     args = parser.parse_args()
     start = time.perf_counter()
     runs = {semantic: run_scenarios(args.out / ("with" if semantic else "without"), semantic=semantic,
                                     edge_length=args.edge_length, max_steps=args.max_steps,
-                                    self_collision=args.self_collision)
+                                    self_collision=args.self_collision, edge_contacts=args.edge_contacts)
             for semantic in (True, False)}
     sheet = contact_sheet_png(runs[True], args.out / "scenarios.png")
     print(f"{len(SCENARIOS)} scenarios at {args.edge_length} m, {args.max_steps} drape steps, "
-          f"self collision {'on' if args.self_collision else 'off'}")
+          f"self collision {'on' if args.self_collision else 'off'}, edge contacts {args.edge_contacts}")
     print(f"{'scenario':<9} {'metric':<26} {'with':>9} {'without':>9} {'ratio':>7}")
     for name in SCENARIOS:
         for metric in METRICS:

@@ -42,14 +42,15 @@ MAX_STEPS = 90
 
 
 def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
-                  names: Iterable[str] = SCENARIOS, self_collision: bool = False,
+                  names: Iterable[str] = SCENARIOS, self_collision: bool = False, edge_contacts: str = "outline",
                   metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
                   ) -> dict[str, DressResult]:
     """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.
 
     ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
     (off by default: the coarse demo relies on the layering pass and pre-positioning to keep the
-    garments apart, at a sixth of the cost). ``progress(name, step, frame)`` sees every recorded frame.
+    garments apart, at a sixth of the cost) and ``edge_contacts`` which edges they check edge to edge
+    (``seamantic.dress.dress``). ``progress(name, step, frame)`` sees every recorded frame.
     """
     results = {}
     for name in names:
@@ -59,7 +60,7 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
         steps = max_steps + (switch.at_step if switch is not None else 0)
         report = None if progress is None else (lambda step, frame, name=name: progress(name, step, frame))
         results[name] = dress_outfit(name, out=Path(out) / name, edge_length=edge_length, max_steps=steps,
-                                     semantic=semantic, self_collision=self_collision,
+                                     semantic=semantic, self_collision=self_collision, edge_contacts=edge_contacts,
                                      metrics_every=metrics_every, progress=report)
     return results
 

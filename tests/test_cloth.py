@@ -122,6 +122,31 @@ def test_outline_edges_passing_through_each_other_are_pushed_back(sphere):
         SpatialHash(model, edge_edge="some")
 
 
+@pytest.mark.parametrize("mode, garments, pushed", [("outline", (0, 1), False), ("garments", (0, 1), True),
+                                                    ("garments", (0, 0), False), ("all", (0, 0), True)])
+def test_creases_of_two_garments_passing_through_each_other_are_pushed_back(sphere, mode, garments, pushed):
+    """Two creased cloths' crease edges (each inside its cloth) cross in a substep, edge through edge,
+    no vertex near the other cloth: the crossings of different garments' interior edges (``"garments"``)
+    or all edges' contacts see it, a garment's own folds are left to the other contacts."""
+    a = np.array([[-0.03, 0.0, 0.0], [0.03, 0.0, 0.0], [0.0, -0.03, -0.03], [0.0, 0.03, -0.03]])
+    b = np.array([[0.0, -0.03, 0.002], [0.0, 0.03, 0.002], [0.03, 0.0, 0.03], [-0.03, 0.0, 0.03]])
+    v = np.vstack([a, b]) + [0.0, 0.0, 0.3]
+    model = ClothModel(v, np.array([[0, 1, 2], [1, 0, 3], [4, 5, 6], [5, 4, 7]]), np.zeros((0, 2)),
+                       np.repeat(garments, 4), np.zeros(8), sphere, thickness=0.005)
+    state = ClothState(model)
+    x = v.copy()
+    x[4:6, 2] -= 0.003  # b's crease 4-5 from 2 mm above a's crease 0-1 to 1 mm below it
+    state.x.from_numpy(x.astype(np.float32))
+    contacts = SpatialHash(model, edge_edge=mode)
+    contacts.contacts(state.x, state.x_prev, friction=0.0)
+    dz = contacts.dp.to_numpy()[:, 2]
+    if pushed:
+        assert (dz[:2] < 0).all() and (dz[4:6] > 0).all()
+        assert np.isclose(dz[4] - dz[0], 0.005 + 0.001, rtol=1e-3)  # to a thickness apart, on b's side
+    else:
+        assert np.abs(dz).max() == 0.0
+
+
 def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
     """Two crumpled cloths, 2 mm apart: moved by less than the slack, the contacts from the kept
     candidates are those of a fresh search; moved by more, the candidates are found anew."""

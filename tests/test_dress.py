@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from kb.errors import InputError
 from kb.library import library_garments
 from seamantic.cli import main
 from seamantic.dress import body_scene, dress
@@ -79,6 +80,14 @@ def test_fig6_collar_is_layered_over_the_pullover():
     result = dress("fig6", edge_length=0.06, max_steps=1, self_collision=False)
     layers = {name: sorted(set(layer)) for name, layer in result.layers.items()}
     assert layers == {"shirt": [0, 3], "trousers": [1], "pullover": [2]}
+
+
+def test_edge_contacts_reach_the_cloth_contacts(capsys):
+    with pytest.raises(InputError, match="unknown edge contacts 'some'"):
+        dress("fig4", edge_length=0.06, max_steps=1, edge_contacts="some")
+    with pytest.raises(SystemExit) as usage:
+        main(["dress", "fig4", "--edge-contacts", "some"])
+    assert usage.value.code == 2 and "argument --edge-contacts: invalid choice: 'some'" in capsys.readouterr().err
 
 
 def test_command_writes_meshes_metrics_and_picture(tmp_path, capsys):

@@ -37,14 +37,22 @@ buckets, and keep the cells' lists in one array by a counting sort (``start`` / 
   made: until then no pair can come within the band unlisted, so every contact pass checks only the
   listed pairs.
 - Edge candidates: the checked edges (``edge_edge="outline"``: the panels' outline edges, seams and
-  hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key, in a grid
-  of ``EDGE_CELLS`` times coarser cells (1 for all edges); every edge then checks the listed edges of
+  hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key and the
+  edge's ends (so that a search reads them in the list's order), in a grid of ``EDGE_CELLS`` times
+  coarser cells (1 for all edges); every edge then checks the listed edges of
   the cells its grown box overlaps. A pair is taken once: in the one cell holding the low corner of
   the overlap of the two boxes (the querying one grown), and by the lower edge when both are listed.
   An outline edge is thus checked against every edge: a crossing of two outlines, or of an outline
   with the inside of a panel, is seen; two panels' insides that cross edge through edge (no vertex
   near the other's triangles) are not, unless ``"all"`` (some 3 times the cost of the vertex–triangle
-  contacts).
+  contacts) or, for the panels of different garments, ``"garments"``.
+- Crossings (``edge_edge="garments"``): two garments' insides crossing in a crease (an armpit) while
+  every vertex stays outside the band. The interior edges are also listed, in contact cells, by cell
+  and garment; each interior edge then checks those of the higher garments in the cells its grown box
+  overlaps, and keeps the pairs whose closest points lie inside both edges (the edges cross, seen along
+  the line between them; the vertex–triangle contacts hold the rest). A garment's own folds are left
+  to the vertex–triangle and outline contacts. Where two garments lie on each other everywhere (a
+  pullover over a shirt) the search doubles the cost of the others.
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
   by ``slack`` metres, overlaps, and each bucket keeps a mask of its triangles' layers (``layers``),
   so that a search for other layers' features passes over the buckets of one layer. The lists are
@@ -75,8 +83,9 @@ V2I = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
 
 MAX_SPAN = 256
 """Cells along an axis beyond which a triangle's box is left out (it blew up)."""
-EDGE_MODES = (False, None, "outline", "all")
-"""``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges or of all edges."""
+EDGE_MODES = (False, None, "outline", "garments", "all")
+"""``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges, of the outline
+edges and the crossings of different garments' interior edges, or of all edges."""
 NEAR_SLACK = 0.5
 """How far the vertices may move, in cloth thicknesses, before the contact candidates are found anew."""
 EDGE_CELLS = 2.0
@@ -99,9 +108,9 @@ def cell_of(p, inv_cell):
 
 
 @ti.func
-def bucket_of(c, size):
-    """Cell ``c``'s bucket among ``size``, a power of two."""
-    return ((c[0] * 73856093) ^ (c[1] * 19349663) ^ (c[2] * 83492791)) & (size - 1)
+def bucket_of(c, size, garment=0):
+    """Cell ``c``'s bucket among ``size``, a power of two (with ``garment``: that garment's in the cell)."""
+    return ((c[0] * 73856093) ^ (c[1] * 19349663) ^ (c[2] * 83492791) ^ (garment * 50331653)) & (size - 1)
 
 
 @ti.func
@@ -305,11 +314,13 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.temp
 
 @ti.kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, edge: V2I, edge_pairs: V2I,
-              n_edge_pairs: ti.i32, thickness: ti.f32, depth: ti.f32, friction: ti.f32, layer: I1, span: V2I,
-              layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, dp: V3, hits: F1):
+              n_edge_pairs: ti.i32, cross_pairs: V2I, n_cross: ti.i32, thickness: ti.f32, depth: ti.f32,
+              friction: ti.f32, layer: I1, span: V2I, layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
+              dp: V3, hits: F1):
     """Sum the corrections of the candidate (vertex, triangle) pairs' contacts, then of the first
-    ``n_edge_pairs`` candidate (edge, edge) pairs', into ``dp`` / ``hits``; per ``layered``
-    (``LAYERED``), elements of different layers take their side from the layers (``layered_side``)."""
+    ``n_edge_pairs`` candidate (edge, edge) pairs' and ``n_cross`` crossings', into ``dp`` / ``hits``; per
+    ``layered`` (``LAYERED``), elements of different layers take their side from the layers
+    (``layered_side``)."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
@@ -359,8 +370,9 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
         ti.atomic_add(hits[t[0]], 1.0)
         ti.atomic_add(hits[t[1]], 1.0)
         ti.atomic_add(hits[t[2]], 1.0)
-    for q in range(n_edge_pairs):
-        ab, cd = edge[edge_pairs[q][0]], edge[edge_pairs[q][1]]
+    for q in range(n_edge_pairs + n_cross):
+        pair = edge_pairs[q] if q < n_edge_pairs else cross_pairs[q - n_edge_pairs]
+        ab, cd = edge[pair[0]], edge[pair[1]]
         if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
             _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, span, grid, origin,
                           inv_h, dp, hits)
@@ -397,11 +409,14 @@ def closest_on_segments(p1, q1, p2, q2):
 
 
 @ti.kernel
-def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, start: I1, count: I1,
-                cursor: I1, ids: I1, keys: L1, fill: ti.template()) -> ti.i32:
-    """Counting sort of the edges ``which[:n_edge]`` into the buckets of the cells their boxes overlap.
-    Without ``fill``: entries per bucket into ``count``, their offsets into ``start``, and the entries
-    returned; with ``fill``: each edge's id, with the cell's key, into ``ids`` / ``keys``."""
+def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, garment: I1, inv_cell: ti.f32, start: I1,
+                count: I1, cursor: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, fill: ti.template(),
+                by_garment: ti.template()) -> ti.i32:
+    """Counting sort of the edges ``which[:n_edge]`` into the buckets of the cells their boxes overlap
+    (``by_garment``: of their garment in those cells). Without ``fill``: entries per bucket into
+    ``count``, their offsets into ``start``, and the entries returned; with ``fill``: each edge's id,
+    with the cell's key and the edge's ends, into ``ids`` / ``keys`` / ``end_a`` / ``end_b`` (a search
+    reads the ends in the entries' order, not across the cloth)."""
     size = count.shape[0]
     if ti.static(not fill):
         for h in range(size):
@@ -410,15 +425,16 @@ def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, inv_cell: ti.f32, s
         e = which[q]
         a, b = x[edge[e][0]], x[edge[e][1]]
         lo, hi, ok = box_cells(ti.min(a, b), ti.max(a, b), 0.0, inv_cell)
+        g = garment[edge[e][0]] if ti.static(by_garment) else 0
         if ok:
             for cx in range(lo[0], hi[0] + 1):
                 for cy in range(lo[1], hi[1] + 1):
                     for cz in range(lo[2], hi[2] + 1):
                         cell = ti.math.ivec3(cx, cy, cz)
-                        h = bucket_of(cell, size)
+                        h = bucket_of(cell, size, g)
                         if ti.static(fill):
                             k = start[h] + ti.atomic_add(cursor[h], 1)
-                            ids[k], keys[k] = e, key_of(cell)
+                            ids[k], keys[k], end_a[k], end_b[k] = e, key_of(cell), a, b
                         else:
                             ti.atomic_add(count[h], 1)
     if ti.static(not fill):
@@ -471,14 +487,46 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
             ti.atomic_add(hits[cd[1]], 1.0)
 
 
+@ti.func
+def _boxes_meet(lo, hi, lo2, hi2, reach, cell, inv_cell):
+    """Whether the box ``lo..hi`` grown by ``reach`` (m) overlaps the box ``lo2..hi2``, with the low
+    corner of the overlap in ``cell`` (so that a pair of edges listed in several cells is taken once)."""
+    return not ((lo2 > hi + reach).any() or (lo - reach > hi2).any()
+                or (ti.cast(ti.floor(ti.max(lo - reach, lo2) * inv_cell), ti.i32) != cell).any())
+
+
+@ti.func
+def _listed_near(keys: ti.template(), end_a: ti.template(), end_b: ti.template(), k, key, lo, hi, reach, cell,
+                 inv_cell):
+    """Whether list entry ``k`` is of ``cell`` (``key``) and its edge's box meets the box ``lo..hi`` grown by
+    ``reach`` (m) there (``_boxes_meet``); and the edge's ends."""
+    ok, pc, pd = False, ti.math.vec3(0.0), ti.math.vec3(0.0)
+    if keys[k] == key:
+        pc, pd = end_a[k], end_b[k]
+        ok = _boxes_meet(lo, hi, ti.min(pc, pd), ti.max(pc, pd), reach, cell, inv_cell)
+    return ok, pc, pd
+
+
+@ti.func
+def _edges_near(pa, pb, pc, pd, reach, inside: ti.template()):
+    """Whether segments ``pa-pb`` and ``pc-pd`` have closest points within ``reach`` (m) (``inside``: and
+    inside both: they cross, seen along the line between them)."""
+    st = closest_on_segments(pa, pb, pc, pd)
+    out = not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach  # NaN kept
+    if ti.static(inside):
+        out = out and st.min() > 0.0 and st.max() < 1.0
+    return out
+
+
 @ti.kernel
 def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
-                ids: I1, keys: L1, reach: ti.f32, left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+                ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32, left_out: I1, pairs: V2I,
+                n_pairs: I1) -> ti.i32:
     """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
     (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
     edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
-    of the querying edge's box grown by ``reach`` and the binned one's box. Edges left out are counted
-    into ``left_out[1]``."""
+    of the querying edge's box grown by ``reach`` and the binned one's box (``_boxes_meet``). Edges left
+    out are counted into ``left_out[1]``."""
     size = start.shape[0] - 1
     n_pairs[0] = 0
     for e in range(n_edge):
@@ -496,22 +544,60 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                     cell = ti.math.ivec3(cx, cy, cz)
                     key, h = key_of(cell), bucket_of(cell, size)
                     for k in range(start[h], start[h + 1]):
+                        ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, lo, hi, reach, cell, inv_cell)
+                        if not ok:
+                            continue
                         f = ids[k]
-                        if keys[k] != key or f == e or (mine and f < e):
+                        if f == e or (mine and f < e):
                             continue
                         cd = edge[f]
-                        pc, pd = x[cd[0]], x[cd[1]]
-                        lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
-                        if (lo2 > hi + reach).any() or (lo - reach > hi2).any() \
-                                or (ti.cast(ti.floor(ti.max(lo - reach, lo2) * inv_cell), ti.i32) != cell).any():
-                            continue
                         if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
                             continue
-                        st = closest_on_segments(pa, pb, pc, pd)
-                        if not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach:  # NaN kept
+                        if _edges_near(pa, pb, pc, pd, reach, False):
                             q = ti.atomic_add(n_pairs[0], 1)
                             if q < pairs.shape[0]:
                                 pairs[q] = ti.math.ivec2(e, f)
+    return n_pairs[0]
+
+
+@ti.kernel
+def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n_garment: ti.i32, partner: I1,
+                    inv_cell: ti.f32, start: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32,
+                    pairs: V2I, n_pairs: I1) -> ti.i32:
+    """For each of the edges ``which[:n_which]`` (listed by cell and garment, ``_list_edges``), the listed
+    edges of the higher garments within ``reach`` (m) that it crosses (``_edges_near``), sharing no
+    vertex nor sewn to it, as (edge, edge) into ``pairs`` while there is room; returns how many there are."""
+    size = start.shape[0] - 1
+    n_pairs[0] = 0
+    for q in range(n_which):
+        e = which[q]
+        ab, own = edge[e], garment[edge[e][0]]
+        pa, pb = x[ab[0]], x[ab[1]]
+        lo, hi = ti.min(pa, pb), ti.max(pa, pb)
+        clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
+        if not ok or own + 1 >= n_garment:  # left out: counted by the outline search
+            continue
+        ja, jb = partner[ab[0]], partner[ab[1]]
+        for cx in range(clo[0], chi[0] + 1):
+            for cy in range(clo[1], chi[1] + 1):
+                for cz in range(clo[2], chi[2] + 1):
+                    cell = ti.math.ivec3(cx, cy, cz)
+                    key = key_of(cell)
+                    for g in range(own + 1, n_garment):
+                        h = bucket_of(cell, size, g)
+                        for k in range(start[h], start[h + 1]):
+                            ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, lo, hi, reach, cell, inv_cell)
+                            if not ok:
+                                continue
+                            if not _edges_near(pa, pb, pc, pd, reach, True):
+                                continue
+                            f = ids[k]
+                            cd = edge[f]
+                            if garment[cd[0]] != g or sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
+                                continue  # another garment's list in the same bucket, or sewn
+                            r = ti.atomic_add(n_pairs[0], 1)
+                            if r < pairs.shape[0]:
+                                pairs[r] = ti.math.ivec2(e, f)
     return n_pairs[0]
 
 
@@ -538,6 +624,35 @@ class _Pairs:
         if self.n > self.pairs.shape[0]:
             self.pairs = ti.Vector.ndarray(2, ti.i32, shape=int(1.5 * self.n))
             self.n = int(search(*args, self.pairs, self.counter))
+
+
+class _EdgeLists:
+    """Edges listed in the buckets of the cells of ``inv_cell`` (1/m) their boxes overlap (``by_garment``:
+    buckets by cell and garment), ``_list_edges``."""
+
+    def __init__(self, which: np.ndarray, inv_cell: float, by_garment: bool = False):
+        self.n, self.inv_cell, self.by_garment = len(which), inv_cell, by_garment
+        self.which = ti.ndarray(ti.i32, shape=max(self.n, 1))
+        self.which.from_numpy(np.resize(which.astype(np.int32), max(self.n, 1)))
+        self.start, self.count, self.cursor = _table(self.n)
+        self._room(4 * max(self.n, 1))
+
+    def _room(self, size: int) -> None:
+        self.ids, self.keys = ti.ndarray(ti.i32, shape=size), ti.ndarray(ti.i64, shape=size)
+        self.end_a, self.end_b = ti.Vector.ndarray(3, ti.f32, shape=size), ti.Vector.ndarray(3, ti.f32, shape=size)
+
+    def fill(self, x: ti.Ndarray, edge: ti.Ndarray, garment: ti.Ndarray) -> None:
+        """List the edges at positions ``x``."""
+        if self.n:
+            args = (x, edge, self.which, self.n, garment, self.inv_cell, self.start, self.count, self.cursor)
+            needed = int(_list_edges(*args, self.ids, self.keys, self.end_a, self.end_b, False, self.by_garment))
+            if needed > self.ids.shape[0]:
+                self._room(int(1.25 * needed))
+            _list_edges(*args, self.ids, self.keys, self.end_a, self.end_b, True, self.by_garment)
+
+    def entries(self) -> tuple:
+        """The lists as a search takes them: ``inv_cell``, ``start``, ``ids``, ``keys``, ``end_a``, ``end_b``."""
+        return self.inv_cell, self.start, self.ids, self.keys, self.end_a, self.end_b
 
 
 class SpatialHash:
@@ -576,7 +691,7 @@ class SpatialHash:
         self.v_start, self.v_count, self.v_cursor = _table(model.n)
         self.v_ids = ti.ndarray(ti.i32, shape=model.n)
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
-        self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n)}
+        self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n), "crossings": _Pairs(1)}
         self.rebuilds = 0
         self.layered = "off"
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
@@ -589,17 +704,15 @@ class SpatialHash:
             raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
         self.n_edge = len(model.edges) if edge_edge else 0
         if self.n_edge:
-            outline = edge_edge == "outline"
-            check = model.outline if outline else np.arange(self.n_edge)
-            self.n_check = len(check)
-            self.e_check = ti.ndarray(ti.i32, shape=max(self.n_check, 1))
-            self.e_check.from_numpy(np.resize(check.astype(np.int32), max(self.n_check, 1)))
+            outline = edge_edge in ("outline", "garments")
+            check = model.outline if outline else np.arange(self.n_edge, dtype=np.int32)
             self.e_checked = ti.ndarray(ti.i32, shape=self.n_edge)
             self.e_checked.from_numpy(np.isin(np.arange(self.n_edge), check).astype(np.int32))
-            self.e_inv_cell = self.inv_cell / (EDGE_CELLS if outline else 1.0)
-            self.e_start, self.e_count, self.e_cursor = _table(self.n_check)
-            self.e_ids = ti.ndarray(ti.i32, shape=4 * max(self.n_check, 1))
-            self.e_keys = ti.ndarray(ti.i64, shape=4 * max(self.n_check, 1))
+            self.checked = _EdgeLists(check, self.inv_cell / (EDGE_CELLS if outline else 1.0))
+            several = edge_edge == "garments" and len(np.unique(model.garment_id)) > 1
+            self.n_garment = int(model.garment_id.max()) + 1 if several else 0
+            interior = np.setdiff1d(np.arange(self.n_edge, dtype=np.int32), check) if several else check[:0]
+            self.crossings = _EdgeLists(interior, self.inv_cell, by_garment=True)
 
     @property
     def layered(self) -> str:
@@ -633,10 +746,10 @@ class SpatialHash:
         ``edges``: add the edge–edge contacts (when the hash has them)."""
         m = self.model
         self.candidates(x)
-        vt, ee = self.near["triangles"], self.near["edges"]
+        vt, ee, cross = self.near["triangles"], self.near["edges"], self.near["crossings"]
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.dist_idx, ee.pairs, ee.n if edges else 0,
-                  m.thickness, self.depth, friction, m.layer, m.layer_span, LAYERED[self._layered], m.sdf_values,
-                  m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
+                  cross.pairs, cross.n if edges else 0, m.thickness, self.depth, friction, m.layer, m.layer_span,
+                  LAYERED[self._layered], m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
 
     def candidates(self, x: ti.Ndarray) -> None:
         """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than
@@ -649,17 +762,16 @@ class SpatialHash:
         _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids)
         self.near["triangles"].find(_near_triangles, x, m.tri, len(m.triangles), m.partner, self.inv_cell,
                                     self.v_start, self.v_ids, self.near_reach, self.left_out)
-        if self.n_edge and self.n_check:
-            args = (x, m.dist_idx, self.e_check, self.n_check, self.e_inv_cell, self.e_start, self.e_count,
-                    self.e_cursor)
-            needed = int(_list_edges(*args, self.e_ids, self.e_keys, False))
-            if needed > self.e_ids.shape[0]:
-                self.e_ids = ti.ndarray(ti.i32, shape=int(1.25 * needed))
-                self.e_keys = ti.ndarray(ti.i64, shape=int(1.25 * needed))
-            _list_edges(*args, self.e_ids, self.e_keys, True)
-            self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner,
-                                    self.e_inv_cell, self.e_start, self.e_ids, self.e_keys,
+        if self.n_edge and self.checked.n:
+            c = self.checked
+            c.fill(x, m.dist_idx, m.garment)
+            self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner, *c.entries(),
                                     self.near_reach, self.left_out)
+        if self.n_edge and self.crossings.n:
+            c = self.crossings
+            c.fill(x, m.dist_idx, m.garment)
+            self.near["crossings"].find(_near_crossings, x, m.dist_idx, c.which, c.n, m.garment, self.n_garment,
+                                        m.partner, *c.entries(), self.near_reach)
 
     def check(self) -> None:
         """Warn about the triangles and edges the contact passes left out since the last check (once

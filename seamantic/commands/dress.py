@@ -28,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="drape without the semantic layering pass")
     parser.add_argument("--no-grade", dest="grade", action="store_false",
                         help="dress the patterns as drafted (for GarmentCode's mean body), not graded to the body")
+    parser.add_argument("--edge-contacts", choices=["outline", "garments", "all"], default="outline",
+                        help="edges the cloth contacts check edge to edge: the panels' outlines; also where two "
+                             "garments' panel insides cross (slower); all (default: %(default)s)")
     parser.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend (default: cpu)")
 
 
@@ -37,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
     result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
                    max_steps=args.max_steps, semantic=args.semantic, arch=args.arch,
-                   grade=args.grade)
+                   grade=args.grade, edge_contacts=args.edge_contacts)
     summary = result.summary()
     if args.json:
         print(json.dumps(summary, indent=2))
