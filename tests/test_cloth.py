@@ -10,6 +10,7 @@ from kb.errors import InputError
 from physics.cloth import ClothModel, ClothSolver, ClothState
 from physics.cloth.collision import SpatialHash
 from physics.export import export_garments
+from physics.intersections import cloth_intersections
 from physics.metrics import edges_through_body, measure, penetration_percent, seam_gap_p95
 from physics.sdf import SDF
 
@@ -145,6 +146,25 @@ def test_creases_of_two_garments_passing_through_each_other_are_pushed_back(sphe
         assert np.isclose(dz[4] - dz[0], 0.005 + 0.001, rtol=1e-3)  # to a thickness apart, on b's side
     else:
         assert np.abs(dz).max() == 0.0
+
+
+@pytest.mark.parametrize("mode", ["outline", "garments"])
+def test_a_crease_falling_onto_another_garments_crease_stays_on_it(sphere, mode):
+    """A creased cloth falls at 1 m/s onto another garment's crease, crossed: the creases meet edge to
+    edge, far from each other's vertices, so that with outline contacts alone the falling crease passes
+    through (intersecting triangles by the exact test) and with the crossings' contacts it does not."""
+    a = np.array([[-0.03, 0.0, 0.0], [0.03, 0.0, 0.0], [0.0, -0.03, -0.03], [0.0, 0.03, -0.03]])
+    b = np.array([[0.0, -0.03, 0.008], [0.0, 0.03, 0.008], [0.05, 0.0, 0.038], [-0.05, 0.0, 0.038]])
+    v, garment = np.vstack([a, b]) + [0.0, 0.0, 0.3], np.repeat([0, 1], 4)
+    t = np.array([[0, 1, 2], [1, 0, 3], [4, 5, 6], [5, 4, 7]])
+    model = ClothModel(v, t, np.zeros((0, 2)), garment, np.zeros(8), sphere, thickness=0.005)
+    state = ClothState(model, velocities=np.repeat([[0.0, 0.0, 0.0], [0.0, 0.0, -1.0]], 4, axis=0))
+    solver = ClothSolver(model, substeps=10, iterations=4, gravity=(0.0, 0.0, 0.0), edge_edge=mode)
+    crossings = []
+    for _ in range(4):
+        solver.run(state, 1, static_steps=10)
+        crossings.append(cloth_intersections(state.positions(), t, garment))
+    assert (max(crossings) > 0) == (mode == "outline"), crossings
 
 
 def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
