@@ -488,22 +488,17 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
 
 
 @ti.func
-def _boxes_meet(lo, hi, lo2, hi2, reach, cell, inv_cell):
-    """Whether the box ``lo..hi`` grown by ``reach`` (m) overlaps the box ``lo2..hi2``, with the low
-    corner of the overlap in ``cell`` (so that a pair of edges listed in several cells is taken once)."""
-    return not ((lo2 > hi + reach).any() or (lo - reach > hi2).any()
-                or (ti.cast(ti.floor(ti.max(lo - reach, lo2) * inv_cell), ti.i32) != cell).any())
-
-
-@ti.func
-def _listed_near(keys: ti.template(), end_a: ti.template(), end_b: ti.template(), k, key, lo, hi, reach, cell,
+def _listed_near(keys: ti.template(), end_a: ti.template(), end_b: ti.template(), k, key, grown_lo, grown_hi, cell,
                  inv_cell):
-    """Whether list entry ``k`` is of ``cell`` (``key``) and its edge's box meets the box ``lo..hi`` grown by
-    ``reach`` (m) there (``_boxes_meet``); and the edge's ends."""
+    """Whether list entry ``k`` is of ``cell`` (``key``) and its edge's box overlaps the box
+    ``grown_lo..grown_hi`` with the low corner of the overlap in ``cell`` (so that a pair of edges listed
+    in several cells is taken once); and the edge's ends."""
     ok, pc, pd = False, ti.math.vec3(0.0), ti.math.vec3(0.0)
     if keys[k] == key:
         pc, pd = end_a[k], end_b[k]
-        ok = _boxes_meet(lo, hi, ti.min(pc, pd), ti.max(pc, pd), reach, cell, inv_cell)
+        lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
+        if not ((lo2 > grown_hi).any() or (grown_lo > hi2).any()):
+            ok = (ti.cast(ti.floor(ti.max(grown_lo, lo2) * inv_cell), ti.i32) == cell).all()
     return ok, pc, pd
 
 
@@ -525,7 +520,7 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
     """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
     (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
     edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
-    of the querying edge's box grown by ``reach`` and the binned one's box (``_boxes_meet``). Edges left
+    of the querying edge's box grown by ``reach`` and the binned one's box (``_listed_near``). Edges left
     out are counted into ``left_out[1]``."""
     size = start.shape[0] - 1
     n_pairs[0] = 0
@@ -538,13 +533,14 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
             ti.atomic_add(left_out[1], 1)
             continue
         ja, jb, mine = partner[ab[0]], partner[ab[1]], checked[e]
+        grown_lo, grown_hi = lo - reach, hi + reach
         for cx in range(clo[0], chi[0] + 1):
             for cy in range(clo[1], chi[1] + 1):
                 for cz in range(clo[2], chi[2] + 1):
                     cell = ti.math.ivec3(cx, cy, cz)
                     key, h = key_of(cell), bucket_of(cell, size)
                     for k in range(start[h], start[h + 1]):
-                        ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, lo, hi, reach, cell, inv_cell)
+                        ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, grown_lo, grown_hi, cell, inv_cell)
                         if not ok:
                             continue
                         f = ids[k]
@@ -577,7 +573,7 @@ def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n
         clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
         if not ok or own + 1 >= n_garment:  # left out: counted by the outline search
             continue
-        ja, jb = partner[ab[0]], partner[ab[1]]
+        ja, jb, grown_lo, grown_hi = partner[ab[0]], partner[ab[1]], lo - reach, hi + reach
         for cx in range(clo[0], chi[0] + 1):
             for cy in range(clo[1], chi[1] + 1):
                 for cz in range(clo[2], chi[2] + 1):
@@ -586,7 +582,7 @@ def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n
                     for g in range(own + 1, n_garment):
                         h = bucket_of(cell, size, g)
                         for k in range(start[h], start[h + 1]):
-                            ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, lo, hi, reach, cell, inv_cell)
+                            ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, grown_lo, grown_hi, cell, inv_cell)
                             if not ok:
                                 continue
                             if not _edges_near(pa, pb, pc, pd, reach, True):
