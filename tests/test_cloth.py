@@ -194,6 +194,37 @@ def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
         np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)
 
 
+def test_crossings_of_the_vertices_moved_past_the_slack_are_found_on_their_own(sphere):
+    """Two crumpled cloths of two garments, 2 mm apart, all vertices moved within the slack but a few past
+    it: the crossings of those few are found anew on their own and the contacts are those of a fresh
+    search; once more than ``DIRTY_FRACTION`` of the vertices have moved past it, all crossings are."""
+    rng = np.random.default_rng(11)
+    lower, t = square(12, 0.12, 0.3)
+    upper = lower + [0.003, 0.002, 0.004]
+    v = np.vstack([lower, upper])
+    v[:, 1] += 0.004 * np.sin(40 * v[:, 0]) * np.cos(30 * v[:, 2])
+    model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), np.repeat([0, 1], len(lower)),
+                       np.zeros(len(v)), sphere)
+    state = ClothState(model)
+    kept = SpatialHash(model, edge_edge="garments")
+    kept.contacts(state.x, state.x_prev, friction=0.3)
+    for step, past in enumerate((2, 2, 40)):  # vertices moved past the slack: 4 in all, then 44 of 338 (> 5 %)
+        x = state.positions()
+        move = rng.normal(size=x.shape)
+        scale = np.full(len(x), 0.3)
+        scale[rng.choice(len(x), past, replace=False)] = 1.5
+        move *= scale[:, None] * kept.near_slack / np.linalg.norm(move, axis=1, keepdims=True)
+        state.x.from_numpy((x + move).astype(np.float32))
+        kept.contacts(state.x, state.x_prev, friction=0.3)
+        fresh, outline = SpatialHash(model, edge_edge="garments"), SpatialHash(model)
+        for contacts in (fresh, outline):
+            contacts.contacts(state.x, state.x_prev, friction=0.3)
+        assert kept.crossing_rebuilds == (1 if step < 2 else 2)
+        assert np.abs(fresh.dp.to_numpy() - outline.dp.to_numpy()).max() > 1e-4  # the crossings push
+        np.testing.assert_array_equal(kept.hits.to_numpy(), fresh.hits.to_numpy())
+        np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)
+
+
 def test_a_blown_up_triangle_is_left_out_with_one_warning_per_step(sphere):
     vertices, triangles = square(3, 0.1, 0.3)
     model = ClothModel(vertices, triangles, np.zeros((0, 2)), np.zeros(9), np.zeros(9), sphere)

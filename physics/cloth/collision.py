@@ -49,8 +49,12 @@ buckets, and keep the cells' lists in one array by a counting sort (``start`` / 
 - Crossings (``edge_edge="garments"``): two garments' insides crossing in a crease (an armpit) while
   every vertex stays outside the band. The interior edges are also listed, in contact cells, by cell
   and garment; each interior edge then checks those of the higher garments in the cells its grown box
-  overlaps, and keeps the pairs whose closest points lie inside both edges (the edges cross, seen along
-  the line between them; the vertex–triangle contacts hold the rest). A garment's own folds are left
+  overlaps; of these pairs the contacts take those whose closest points lie inside both edges (the edges
+  cross, seen along the line between them; the vertex–triangle contacts hold the rest). The crossings'
+  candidates hold per vertex: a search finds anew only those of the edges with an end moved past the
+  slack since its last, until such ends are ``DIRTY_FRACTION`` of the vertices (a few jittering
+  vertices, at a collar sewn under another garment, would otherwise have all found anew at nearly
+  every contact pass). A garment's own folds are left
   to the vertex–triangle and outline contacts. Where two garments lie on each other everywhere (a
   pullover over a shirt) the search doubles the cost of the others.
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
@@ -98,6 +102,9 @@ dressing order changed, the sides the cloth had are the old order's)."""
 FACING = 0.5
 """With layered sides, the least |cos| between a contact's normal and the body's normal for its side to
 follow the layers (below it, a fold standing off the body, the side stays the substep's start)."""
+DIRTY_FRACTION = 0.05
+"""The share of the vertices that may have moved past the slack since the crossings' lists were made,
+each one's crossings found anew on its own, before the lists are made anew."""
 KEY_BITS = 21
 """Bits per axis of a cell's key: keys are exact within ±2**20 cells of the origin."""
 
@@ -247,10 +254,10 @@ def closest_on_triangle(p, a, b, c):
 def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, reach: ti.f32,
                     left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
     """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
-    (vertex, triangle) into ``pairs`` while there is room; returns how many there are. Triangles left out
+    (vertex, triangle) into ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many
+    there are. Triangles left out
     are counted into ``left_out[0]``."""
     size = start.shape[0] - 1
-    n_pairs[0] = 0
     for f in range(n_tri):
         t = tri[f]
         lo, hi, ok = cells_of(x, t, reach, inv_cell)
@@ -374,8 +381,8 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
         pair = edge_pairs[q] if q < n_edge_pairs else cross_pairs[q - n_edge_pairs]
         ab, cd = edge[pair[0]], edge[pair[1]]
         if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
-            _edge_contact(x, x_prev, inv_mass, ab, cd, thickness, depth, friction, layered, layer, span, grid, origin,
-                          inv_h, dp, hits)
+            _edge_contact(x, x_prev, inv_mass, ab, cd, q >= n_edge_pairs, thickness, depth, friction, layered, layer,
+                          span, grid, origin, inv_h, dp, hits)
 
 
 @ti.func
@@ -445,46 +452,48 @@ def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, garment: I1, inv_ce
 
 
 @ti.func
-def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, thickness, depth,
-                  friction, layered, layer: ti.template(), span: ti.template(), grid: ti.template(),
+def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, crossing, thickness,
+                  depth, friction, layered, layer: ti.template(), span: ti.template(), grid: ti.template(),
                   origin: ti.template(), inv_h, dp: ti.template(), hits: ti.template()):
-    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits``; per
-    ``layered`` (``LAYERED``), edges of different layers take their side from the layers (``layered_side``)."""
+    """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits`` (a
+    ``crossing``: only where their closest points lie inside both); per ``layered`` (``LAYERED``), edges of
+    different layers take their side from the layers (``layered_side``)."""
     pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
     u, v = pb - pa, pd - pc
     st = closest_on_segments(pa, pb, pc, pd)
     s, t = st[0], st[1]
     sep = (pa + s * u) - (pc + t * v)  # from the second edge's closest point to the first's
     dist = sep.norm()
-    pa0, pb0, pc0, pd0 = x_prev[ab[0]], x_prev[ab[1]], x_prev[cd[0]], x_prev[cd[1]]
-    sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
-    nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
-    side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
-    if takes_layers(layered, layer, span, ab[0], cd[0]):
-        side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], grid, origin, inv_h)
-    d = side * dist
-    if dist < ti.max(thickness, depth) and nrm.norm() > 0.5 and d < thickness and d >= -depth:
-        gap = thickness - d
-        # friction: cancel the relative tangential motion of the closest points, up to friction * gap
-        rel = ((1.0 - s) * (pa - pa0) + s * (pb - pb0)) - ((1.0 - t) * (pc - pc0) + t * (pd - pd0))
-        tang = rel - rel.dot(nrm) * nrm
-        tl = tang.norm()
-        corr = side * gap * nrm
-        if tl > 1e-12:
-            corr -= tang * ti.min(1.0, friction * gap / tl)
-        wa, wb = (1.0 - s) * inv_mass[ab[0]], s * inv_mass[ab[1]]
-        wc, wd = (1.0 - t) * inv_mass[cd[0]], t * inv_mass[cd[1]]
-        w = (1.0 - s) * wa + s * wb + (1.0 - t) * wc + t * wd
-        if w > 0.0:
-            push = corr / w
-            ti.atomic_add(dp[ab[0]], wa * push)
-            ti.atomic_add(dp[ab[1]], wb * push)
-            ti.atomic_add(dp[cd[0]], -wc * push)
-            ti.atomic_add(dp[cd[1]], -wd * push)
-            ti.atomic_add(hits[ab[0]], 1.0)
-            ti.atomic_add(hits[ab[1]], 1.0)
-            ti.atomic_add(hits[cd[0]], 1.0)
-            ti.atomic_add(hits[cd[1]], 1.0)
+    if dist < ti.max(thickness, depth) and (not crossing or (st.min() > 0.0 and st.max() < 1.0)):
+        pa0, pb0, pc0, pd0 = x_prev[ab[0]], x_prev[ab[1]], x_prev[cd[0]], x_prev[cd[1]]
+        sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
+        nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
+        side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
+        if takes_layers(layered, layer, span, ab[0], cd[0]):
+            side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], grid, origin, inv_h)
+        d = side * dist
+        if nrm.norm() > 0.5 and d < thickness and d >= -depth:
+            gap = thickness - d
+            # friction: cancel the relative tangential motion of the closest points, up to friction * gap
+            rel = ((1.0 - s) * (pa - pa0) + s * (pb - pb0)) - ((1.0 - t) * (pc - pc0) + t * (pd - pd0))
+            tang = rel - rel.dot(nrm) * nrm
+            tl = tang.norm()
+            corr = side * gap * nrm
+            if tl > 1e-12:
+                corr -= tang * ti.min(1.0, friction * gap / tl)
+            wa, wb = (1.0 - s) * inv_mass[ab[0]], s * inv_mass[ab[1]]
+            wc, wd = (1.0 - t) * inv_mass[cd[0]], t * inv_mass[cd[1]]
+            w = (1.0 - s) * wa + s * wb + (1.0 - t) * wc + t * wd
+            if w > 0.0:
+                push = corr / w
+                ti.atomic_add(dp[ab[0]], wa * push)
+                ti.atomic_add(dp[ab[1]], wb * push)
+                ti.atomic_add(dp[cd[0]], -wc * push)
+                ti.atomic_add(dp[cd[1]], -wd * push)
+                ti.atomic_add(hits[ab[0]], 1.0)
+                ti.atomic_add(hits[ab[1]], 1.0)
+                ti.atomic_add(hits[cd[0]], 1.0)
+                ti.atomic_add(hits[cd[1]], 1.0)
 
 
 @ti.func
@@ -503,14 +512,10 @@ def _listed_near(keys: ti.template(), end_a: ti.template(), end_b: ti.template()
 
 
 @ti.func
-def _edges_near(pa, pb, pc, pd, reach, inside: ti.template()):
-    """Whether segments ``pa-pb`` and ``pc-pd`` have closest points within ``reach`` (m) (``inside``: and
-    inside both: they cross, seen along the line between them)."""
+def _edges_near(pa, pb, pc, pd, reach):
+    """Whether segments ``pa-pb`` and ``pc-pd`` have closest points within ``reach`` (m)."""
     st = closest_on_segments(pa, pb, pc, pd)
-    out = not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach  # NaN kept
-    if ti.static(inside):
-        out = out and st.min() > 0.0 and st.max() < 1.0
-    return out
+    return not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach  # NaN kept
 
 
 @ti.kernel
@@ -518,12 +523,12 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                 ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32, left_out: I1, pairs: V2I,
                 n_pairs: I1) -> ti.i32:
     """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
-    (edge, edge) into ``pairs`` while there is room; returns how many there are. A pair of two checked
+    (edge, edge) into ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many there
+    are. A pair of two checked
     edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
     of the querying edge's box grown by ``reach`` and the binned one's box (``_listed_near``). Edges left
     out are counted into ``left_out[1]``."""
     size = start.shape[0] - 1
-    n_pairs[0] = 0
     for e in range(n_edge):
         ab = edge[e]
         pa, pb = x[ab[0]], x[ab[1]]
@@ -549,29 +554,35 @@ def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_
                         cd = edge[f]
                         if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
                             continue
-                        if _edges_near(pa, pb, pc, pd, reach, False):
+                        if _edges_near(pa, pb, pc, pd, reach):
                             q = ti.atomic_add(n_pairs[0], 1)
                             if q < pairs.shape[0]:
                                 pairs[q] = ti.math.ivec2(e, f)
     return n_pairs[0]
 
 
+ALL, CLEAN, DIRTY = 0, 1, 2
+"""``_near_crossings``' lists: of every interior edge (the higher garments' taken), or, for the edges with a
+moved end, of the edges not moved since the lists were made (the other garments'), or of those moved since."""
+
+
 @ti.kernel
 def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n_garment: ti.i32, partner: I1,
                     inv_cell: ti.f32, start: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32,
-                    pairs: V2I, n_pairs: I1) -> ti.i32:
-    """For each of the edges ``which[:n_which]`` (listed by cell and garment, ``_list_edges``), the listed
-    edges of the higher garments within ``reach`` (m) that it crosses (``_edges_near``), sharing no
-    vertex nor sewn to it, as (edge, edge) into ``pairs`` while there is room; returns how many there are."""
+                    listed: ti.template(), dirty: I1, moved: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+    """For each of the edges ``which[:n_which]``, the edges listed by cell and garment (``_list_edges``) of
+    the higher garments (``listed``: ``ALL``), or of the other garments (``CLEAN``: those with no ``dirty``
+    end; ``DIRTY``: a pair of two edges with a ``moved`` end taken by the lower garment's), within
+    ``reach`` (m) (``_edges_near``), sharing no vertex nor sewn to it, as (edge, edge) into
+    ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many there are."""
     size = start.shape[0] - 1
-    n_pairs[0] = 0
     for q in range(n_which):
         e = which[q]
         ab, own = edge[e], garment[edge[e][0]]
         pa, pb = x[ab[0]], x[ab[1]]
         lo, hi = ti.min(pa, pb), ti.max(pa, pb)
         clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
-        if not ok or own + 1 >= n_garment:  # left out: counted by the outline search
+        if not ok:  # left out: counted by the outline search
             continue
         ja, jb, grown_lo, grown_hi = partner[ab[0]], partner[ab[1]], lo - reach, hi + reach
         for cx in range(clo[0], chi[0] + 1):
@@ -579,22 +590,72 @@ def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n
                 for cz in range(clo[2], chi[2] + 1):
                     cell = ti.math.ivec3(cx, cy, cz)
                     key = key_of(cell)
-                    for g in range(own + 1, n_garment):
+                    for g in range(own + 1 if ti.static(listed == ALL) else 0, n_garment):
+                        if g == own:
+                            continue
                         h = bucket_of(cell, size, g)
                         for k in range(start[h], start[h + 1]):
                             ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, grown_lo, grown_hi, cell, inv_cell)
                             if not ok:
                                 continue
-                            if not _edges_near(pa, pb, pc, pd, reach, True):
+                            if not _edges_near(pa, pb, pc, pd, reach):
                                 continue
                             f = ids[k]
                             cd = edge[f]
                             if garment[cd[0]] != g or sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
                                 continue  # another garment's list in the same bucket, or sewn
+                            if ti.static(listed == CLEAN):
+                                if dirty[cd[0]] + dirty[cd[1]] > 0:  # listed where it was
+                                    continue
+                            if ti.static(listed == DIRTY):
+                                if g < own and moved[cd[0]] + moved[cd[1]] > 0:  # found from its side
+                                    continue
                             r = ti.atomic_add(n_pairs[0], 1)
                             if r < pairs.shape[0]:
                                 pairs[r] = ti.math.ivec2(e, f)
     return n_pairs[0]
+
+
+@ti.kernel
+def _moved_past(x: V3, x_ref: V3, slack: ti.f32, moved: I1, dirty: I1) -> ti.math.ivec2:
+    """Flag in ``moved`` the vertices more than ``slack`` (m) from their reference position ``x_ref``,
+    and in ``dirty`` (kept until cleared); their reference becomes ``x``. Returns (moved, newly dirty)."""
+    n_moved, n_new = 0, 0
+    for i in range(x.shape[0]):
+        moved[i] = 0
+        if (x[i] - x_ref[i]).norm() > slack:
+            moved[i] = 1
+            x_ref[i] = x[i]
+            n_moved += 1
+            if dirty[i] == 0:
+                dirty[i] = 1
+                n_new += 1
+    return ti.math.ivec2(n_moved, n_new)
+
+
+@ti.kernel
+def _flagged_edges(which: I1, n_which: ti.i32, edge: V2I, flag: I1, out: I1, counter: I1) -> ti.i32:
+    """The edges of ``which[:n_which]`` with a flagged end into ``out``; returns how many."""
+    counter[0] = 0
+    for q in range(n_which):
+        ab = edge[which[q]]
+        if flag[ab[0]] + flag[ab[1]] > 0:
+            out[ti.atomic_add(counter[0], 1)] = which[q]
+    return counter[0]
+
+
+@ti.kernel
+def _drop_moved(pairs: V2I, n_pairs: ti.i32, edge: V2I, moved: I1) -> ti.i32:
+    """Drop the (edge, edge) pairs of ``pairs[:n_pairs]`` with a ``moved`` end, keeping the others in order;
+    returns how many are kept."""
+    kept = 0
+    ti.loop_config(serialize=True)
+    for q in range(n_pairs):
+        ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
+        if moved[ab[0]] + moved[ab[1]] + moved[cd[0]] + moved[cd[1]] == 0:
+            pairs[kept] = pairs[q]
+            kept += 1
+    return kept
 
 
 def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
@@ -613,12 +674,17 @@ class _Pairs:
         self.counter = ti.ndarray(ti.i32, shape=1)
         self.n = 0
 
-    def find(self, search, *args) -> None:
-        """Run ``search(*args, pairs, counter)`` (a ``_near_*`` kernel), again in a larger list if it did
-        not hold them."""
+    def find(self, search, *args, keep: int = 0) -> None:
+        """Run ``search(*args, pairs, counter)`` (a ``_near_*`` kernel) after the first ``keep`` pairs,
+        again in a larger list if it did not hold them."""
+        self.counter.fill(keep)
         self.n = int(search(*args, self.pairs, self.counter))
         if self.n > self.pairs.shape[0]:
-            self.pairs = ti.Vector.ndarray(2, ti.i32, shape=int(1.5 * self.n))
+            grown = np.zeros((int(1.5 * self.n), 2), dtype=np.int32)
+            grown[:keep] = self.pairs.to_numpy()[:keep]
+            self.pairs = ti.Vector.ndarray(2, ti.i32, shape=len(grown))
+            self.pairs.from_numpy(grown)
+            self.counter.fill(keep)
             self.n = int(search(*args, self.pairs, self.counter))
 
 
@@ -709,6 +775,14 @@ class SpatialHash:
             self.n_garment = int(model.garment_id.max()) + 1 if several else 0
             interior = np.setdiff1d(np.arange(self.n_edge, dtype=np.int32), check) if several else check[:0]
             self.crossings = _EdgeLists(interior, self.inv_cell, by_garment=True)
+            if self.crossings.n:
+                self.moved_since = _EdgeLists(interior, self.inv_cell, by_garment=True)
+                """The edges moved since the crossings' lists were made (``dirty``), listed anew each search."""
+                self.x_cross = ti.Vector.ndarray(3, ti.f32, shape=model.n)
+                """Each vertex's position at the crossings' last search for it."""
+                self.moved, self.dirty = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i32, shape=model.n)
+                self.moved_edges = ti.ndarray(ti.i32, shape=self.crossings.n)
+                self.n_dirty, self.crossing_rebuilds = 0, 0
 
     @property
     def layered(self) -> str:
@@ -764,10 +838,37 @@ class SpatialHash:
             self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner, *c.entries(),
                                     self.near_reach, self.left_out)
         if self.n_edge and self.crossings.n:
-            c = self.crossings
+            self._crossing_candidates(x)
+
+    def _crossing_candidates(self, x: ti.Ndarray) -> None:
+        """Find the crossings (``near["crossings"]``) of the edges with an end moved past ``near_slack`` since
+        the crossings' last search for it (``x_cross``); of all edges once those ends are more than
+        ``DIRTY_FRACTION`` of the vertices since the lists were made (``dirty``)."""
+        m, c, since, found = self.model, self.crossings, self.moved_since, self.near["crossings"]
+        n_moved, n_new = 1, 0
+        if self.crossing_rebuilds:
+            n_moved, n_new = (int(v) for v in _moved_past(x, self.x_cross, self.near_slack, self.moved, self.dirty))
+        if n_moved == 0:
+            return
+        args = (m.dist_idx, c.which, c.n, m.garment, self.n_garment, m.partner)
+        if not self.crossing_rebuilds or self.n_dirty + n_new > DIRTY_FRACTION * m.n:
+            self.crossing_rebuilds += 1
+            self.x_cross.copy_from(x)
+            self.dirty.fill(0)
+            self.n_dirty = 0
             c.fill(x, m.dist_idx, m.garment)
-            self.near["crossings"].find(_near_crossings, x, m.dist_idx, c.which, c.n, m.garment, self.n_garment,
-                                        m.partner, *c.entries(), self.near_reach)
+            found.find(_near_crossings, x, *args, *c.entries(), self.near_reach, ALL, self.dirty, self.moved)
+            return
+        self.n_dirty += n_new
+        kept = int(_drop_moved(found.pairs, found.n, m.dist_idx, self.moved))
+        since.n = int(_flagged_edges(c.which, c.n, m.dist_idx, self.dirty, since.which, found.counter))
+        since.fill(self.x_cross, m.dist_idx, m.garment)
+        n = int(_flagged_edges(c.which, c.n, m.dist_idx, self.moved, self.moved_edges, found.counter))
+        args = (m.dist_idx, self.moved_edges, n, m.garment, self.n_garment, m.partner)
+        found.find(_near_crossings, self.x_cross, *args, *c.entries(), self.near_reach, CLEAN, self.dirty, self.moved,
+                   keep=kept)
+        found.find(_near_crossings, self.x_cross, *args, *since.entries(), self.near_reach, DIRTY, self.dirty,
+                   self.moved, keep=found.n)
 
     def check(self) -> None:
         """Warn about the triangles and edges the contact passes left out since the last check (once
