@@ -45,7 +45,7 @@ def main() -> None:
     parser.add_argument("--edge-length", type=float, default=EDGE_LENGTH, metavar="M")
     parser.add_argument("--max-steps", type=int, default=MAX_STEPS, metavar="N")
     parser.add_argument("--self-collision", action="store_true", help="the solver's cloth contacts on in both runs")
-    parser.add_argument("--edge-contacts", choices=[m for m in EDGE_MODES if m], default="outline",
+    parser.add_argument("--edge-contacts", choices=[m for m in EDGE_MODES if m], default="garments",
                         help="edges the cloth contacts check edge to edge (seamantic dress --edge-contacts)")
     args = parser.parse_args()
     start = time.perf_counter()

@@ -171,7 +171,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
           semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
           substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = 4,
-          edge_contacts: str = "outline", metrics: Sequence[Metric] = (layering_metrics,),
+          edge_contacts: str = "garments", metrics: Sequence[Metric] = (layering_metrics,),
           metrics_every: int = 1, grade: bool = True) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
 
@@ -184,7 +184,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     while it finds the layering clean), and the cloth contacts between layers that do not interleave
     there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``).
     ``edge_contacts``: which edges the cloth contacts check edge to edge (``SpatialHash``'s ``edge_edge``:
-    ``"garments"`` adds the crossings of different garments' panel insides, at more cost). An outfit's ``switch``
+    ``"garments"``, the outlines and the crossings of different garments' panel insides; ``"outline"`` leaves the
+    crossings out, some 10 % faster where garments overlap little). An outfit's ``switch``
     recomputes the layers for its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
     recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
     ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments

@@ -42,7 +42,7 @@ MAX_STEPS = 90
 
 
 def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
-                  names: Iterable[str] = SCENARIOS, self_collision: bool = False, edge_contacts: str = "outline",
+                  names: Iterable[str] = SCENARIOS, self_collision: bool = False, edge_contacts: str = "garments",
                   metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
                   ) -> dict[str, DressResult]:
     """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.

@@ -206,9 +206,9 @@ def test_crossings_of_the_vertices_moved_past_the_slack_are_found_on_their_own(s
     model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), np.repeat([0, 1], len(lower)),
                        np.zeros(len(v)), sphere)
     state = ClothState(model)
-    kept = SpatialHash(model, edge_edge="garments")
+    kept = SpatialHash(model)
     kept.contacts(state.x, state.x_prev, friction=0.3)
-    for step, past in enumerate((2, 2, 40)):  # vertices moved past the slack: 4 in all, then 44 of 338 (> 5 %)
+    for step, past in enumerate((6, 6, 40)):  # vertices moved past the slack: 12 in all, then 52 of 338 (> 5 %)
         x = state.positions()
         move = rng.normal(size=x.shape)
         scale = np.full(len(x), 0.3)
@@ -216,7 +216,7 @@ def test_crossings_of_the_vertices_moved_past_the_slack_are_found_on_their_own(s
         move *= scale[:, None] * kept.near_slack / np.linalg.norm(move, axis=1, keepdims=True)
         state.x.from_numpy((x + move).astype(np.float32))
         kept.contacts(state.x, state.x_prev, friction=0.3)
-        fresh, outline = SpatialHash(model, edge_edge="garments"), SpatialHash(model)
+        fresh, outline = SpatialHash(model), SpatialHash(model, edge_edge="outline")
         for contacts in (fresh, outline):
             contacts.contacts(state.x, state.x_prev, friction=0.3)
         assert kept.crossing_rebuilds == (1 if step < 2 else 2)

@@ -43,10 +43,6 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig6": "the neckline is clean, but two-thread runs may end with crossing pairs where the shirt's sleeve "
-            "meets the pullover's front at the armpits (4-10 pairs in 4 of 9 runs; none in 8 runs with the "
-            "crossings' contacts, edge_contacts='garments', off by default for their cost), or at a cuff or "
-            "the back of the waist; the solver's float atomics make runs differ",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
             "each within 3-9 steps); a run may end on one",
 }

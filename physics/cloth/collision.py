@@ -54,9 +54,9 @@ buckets, and keep the cells' lists in one array by a counting sort (``start`` / 
   candidates hold per vertex: a search finds anew only those of the edges with an end moved past the
   slack since its last, until such ends are ``DIRTY_FRACTION`` of the vertices (a few jittering
   vertices, at a collar sewn under another garment, would otherwise have all found anew at nearly
-  every contact pass). A garment's own folds are left
-  to the vertex–triangle and outline contacts. Where two garments lie on each other everywhere (a
-  pullover over a shirt) the search doubles the cost of the others.
+  every contact pass). A garment's own folds are left to the vertex–triangle and outline contacts.
+  The default: where two garments lie on each other everywhere (a pullover over a shirt), a search of
+  all crossings costs about twice the others, and one of a few moved vertices' a small part of it.
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
   by ``slack`` metres, overlaps, and each bucket keeps a mask of its triangles' layers (``layers``),
   so that a search for other layers' features passes over the buckets of one layer. The lists are
@@ -734,7 +734,7 @@ class SpatialHash:
     (``layered_side``) instead of the substep's start.
     """
 
-    def __init__(self, model: ClothModel, edge_edge: str | None = "outline"):
+    def __init__(self, model: ClothModel, edge_edge: str | None = "garments"):
         self.model = model
         x, t = model.vertices, model.triangles
         self.depth = model.thickness

@@ -229,7 +229,7 @@ class ClothSolver:
     def __init__(self, model: ClothModel, dt: float = 1 / 60, substeps: int = 10, iterations: int = 10,
                  gravity: tuple[float, float, float] = (0.0, -9.81, 0.0), seam_ramp: float = 0.5,
                  self_collision: bool = True, post_collision_passes: list[PostCollisionPass] | None = None,
-                 relaxation: float = 1.5, edge_edge: str | None = "outline"):
+                 relaxation: float = 1.5, edge_edge: str | None = "garments"):
         self.relaxation = float(relaxation)
         self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
         self._gravity = ti.Vector.ndarray(3, ti.f32, 1)

@@ -28,9 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="drape without the semantic layering pass")
     parser.add_argument("--no-grade", dest="grade", action="store_false",
                         help="dress the patterns as drafted (for GarmentCode's mean body), not graded to the body")
-    parser.add_argument("--edge-contacts", choices=["outline", "garments", "all"], default="outline",
+    parser.add_argument("--edge-contacts", choices=["outline", "garments", "all"], default="garments",
                         help="edges the cloth contacts check edge to edge: the panels' outlines; also where two "
-                             "garments' panel insides cross (slower); all (default: %(default)s)")
+                             "garments' panel insides cross; all (default: %(default)s)")
     parser.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend (default: cpu)")
 
 
