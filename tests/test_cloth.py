@@ -167,10 +167,8 @@ def test_a_crease_falling_onto_another_garments_crease_stays_on_it(sphere, mode)
     assert (max(crossings) > 0) == (mode == "outline"), crossings
 
 
-def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
-    """Two crumpled cloths, 2 mm apart: moved by less than the slack, the contacts from the kept
-    candidates are those of a fresh search; moved by more, the candidates are found anew."""
-    rng = np.random.default_rng(7)
+def crumpled_pair(sphere):
+    """Two crumpled 12 cm cloths of two garments, one 2-5 mm above the other: their model and state."""
     lower, t = square(12, 0.12, 0.3)
     upper = lower + [0.003, 0.002, 0.004]
     v = np.vstack([lower, upper])
@@ -178,6 +176,14 @@ def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
     model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), np.repeat([0, 1], len(lower)),
                        np.zeros(len(v)), sphere)
     state = ClothState(model)
+    return model, state
+
+
+def test_contact_candidates_hold_until_a_vertex_moves_past_the_slack(sphere):
+    """Two crumpled cloths, 2 mm apart: moved by less than the slack, the contacts from the kept
+    candidates are those of a fresh search; moved by more, the candidates are found anew."""
+    rng = np.random.default_rng(7)
+    model, state = crumpled_pair(sphere)
     kept = SpatialHash(model)
     kept.contacts(state.x, state.x_prev, friction=0.3)
     for step, moved in enumerate((0.45, 0.45, 1.5)):  # in slacks: 0.9 of it in all, then past it
@@ -199,13 +205,7 @@ def test_crossings_of_the_vertices_moved_past_the_slack_are_found_on_their_own(s
     it: the crossings of those few are found anew on their own and the contacts are those of a fresh
     search; once more than ``DIRTY_FRACTION`` of the vertices have moved past it, all crossings are."""
     rng = np.random.default_rng(11)
-    lower, t = square(12, 0.12, 0.3)
-    upper = lower + [0.003, 0.002, 0.004]
-    v = np.vstack([lower, upper])
-    v[:, 1] += 0.004 * np.sin(40 * v[:, 0]) * np.cos(30 * v[:, 2])
-    model = ClothModel(v, np.vstack([t, t + len(lower)]), np.zeros((0, 2)), np.repeat([0, 1], len(lower)),
-                       np.zeros(len(v)), sphere)
-    state = ClothState(model)
+    model, state = crumpled_pair(sphere)
     kept = SpatialHash(model)
     kept.contacts(state.x, state.x_prev, friction=0.3)
     for step, past in enumerate((6, 6, 40)):  # vertices moved past the slack: 12 in all, then 52 of 338 (> 5 %)
