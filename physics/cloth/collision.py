@@ -729,7 +729,8 @@ class SpatialHash:
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
     docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
-    ``model.dist_idx``. ``rebuilds`` counts the candidate searches. ``layered`` (one of ``LAYERED``,
+    ``model.dist_idx``. ``rebuilds`` counts the candidate searches, ``crossing_rebuilds`` the searches of all
+    crossings (``_crossing_candidates``). ``layered`` (one of ``LAYERED``,
     settable between steps): which contacts between layers take their side from ``model.layer``
     (``layered_side``) instead of the substep's start.
     """
