@@ -16,7 +16,6 @@ import time
 from pathlib import Path
 
 from physics.cloth.collision import EDGE_MODES
-from seamantic.dress import load_outfit
 from seamantic.scenarios import (
     EDGE_LENGTH,
     MAX_STEPS,
@@ -62,10 +61,10 @@ def main() -> None:
             w, wo = value(runs[True][name], metric), value(runs[False][name], metric)
             ratio = f"{w / wo:7.2f}" if wo else ("      -" if not w else "    inf")
             print(f"{name:<9} {metric:<26} {w:9.3f} {wo:9.3f} {ratio}")
-        switch = load_outfit(name).switch
-        if switch is not None:
-            reached = {s: steps_to_order(runs[s][name], switch.at_step) for s in (True, False)}
-            print(f"{name:<9} steps after the switch at {switch.at_step} to <= {TARGET_PCT} %: "
+        at = runs[True][name].switched_at
+        if at is not None:
+            reached = {s: steps_to_order(runs[s][name], at) for s in (True, False)}
+            print(f"{name:<9} steps after the switch at {at} to <= {TARGET_PCT} %: "
                   f"with {reached[True]}, without {reached[False] if reached[False] is not None else 'never'}")
     print(f"contact sheet {sheet}; {time.perf_counter() - start:.0f} s, "
           f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")

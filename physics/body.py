@@ -11,7 +11,7 @@ import numpy as np
 import trimesh
 
 from kb.errors import InputError
-from physics.feature_points import PARTS, detect_feature_points, head_vertices
+from physics.feature_points import PARTS, detect_feature_points, head_vertices, landmark_heights
 
 SEGMENTATION_FILE = "ggg_body_segmentation.json"
 
@@ -34,6 +34,11 @@ class Body:
     @cached_property
     def mesh(self) -> trimesh.Trimesh:
         return trimesh.Trimesh(self.vertices, self.faces, process=False)
+
+    @cached_property
+    def heights(self) -> dict[str, float]:
+        """The landmark heights (m): ``physics.feature_points.landmark_heights``."""
+        return landmark_heights(self.vertices, self.faces, self.segments, self.name)
 
 
 def _read_segmentation(path: Path, vertex_count: int) -> dict[str, np.ndarray]:

@@ -22,7 +22,7 @@ import numpy as np
 
 from kb.pattern import Edge, GarmentFile, Panel, euler_xyz
 from physics.body import Body
-from physics.feature_points import SLAB, girth, landmark_heights, trunk_vertices
+from physics.feature_points import SLAB, girth, trunk_vertices
 from physics.hull import SegmentHull
 
 _TORSO, _LEGS = ("shoulders", "bust", "waist"), ("waist", "hips")
@@ -54,7 +54,7 @@ def measurements(body: Body) -> dict[str, float]:
     """``body``'s height, the tape-measure girths of its trunk at bust, waist and hips, and the
     trunk's width at the armpits (``shoulders``), metres."""
     v = body.vertices
-    heights = landmark_heights(v, body.faces, body.segments, body.name)
+    heights = body.heights
     trunk = trunk_vertices(body.segments)
     armpits = trunk[np.abs(v[trunk, 1] - heights["armpit"]) < SLAB]
     tape = {k: girth(v, trunk, heights[k]) for k in ("bust", "waist", "hips")}

@@ -33,7 +33,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from kb.pattern import GarmentFile, Stitch, euler_xyz
-from physics.feature_points import landmark_heights
 from physics.meshing import mesh_panel
 
 ZONES = ("trunk", "neck", "head", "leftArm", "rightArm")
@@ -74,7 +73,7 @@ def lying_on(placed: dict[str, np.ndarray], faces: dict[str, np.ndarray], body,
     ``placed[panel]`` are the pattern's 3D vertices (metres) and ``faces[panel]`` its triangles;
     ``stitches`` (optional) let seams tell tops, bands, skirts and trousers apart (module docstring).
     """
-    heights = landmark_heights(body.vertices, body.faces, body.segments)
+    heights = body.heights
     tree, zones = cKDTree(body.vertices), vertex_zones(body, heights["neck"])
     facing = {p: facing_zone(placed[p], faces[p], tree, zones) for p in placed}
     return settle_by_seams(facing, placed, faces, heights, stitches or [])
@@ -88,7 +87,7 @@ def garmentcode_lying_on(gf: GarmentFile, body, edge_length: float = 0.03) -> di
     the zone of the nearest projected vertex. Panel labels serve only as the band hint (module
     docstring). ``edge_length`` (m) is the meshing resolution.
     """
-    heights = landmark_heights(body.vertices, body.faces, body.segments)
+    heights = body.heights
     zones = vertex_zones(body, heights["neck"])
     facing, placed, faces = {}, {}, {}
     for name, panel in gf.panels.items():

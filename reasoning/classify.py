@@ -37,8 +37,9 @@ from reasoning import owl
 from reasoning.closure import GarmentFacts, Structure, module_ntriples, read_garments, read_structure
 from reasoning.report import ClassificationReport, because, clash
 
-CHUNK = 150
-"""Representative modules per reasoner run (HermiT time grows faster than linearly with size)."""
+CHUNK = 32
+"""Representative modules per reasoner run. HermiT's time over a run grows much faster than its size:
+90 modules of one or two patterns take 57 s in one run, in chunks of 30 about 3.4 s each."""
 BATCH = 32 << 20
 """Bytes of Turtle per chunk handed to the writer thread (about 450k isSewedWith triples)."""
 _SEWED, _TYPE = f" <{GARMENT}isSewedWith> ", f" <{RDF}type> "

@@ -57,7 +57,7 @@ class DressResult:
     body, and the values of the extra metrics in ``extra``), the ``frames`` (one dict per recorded
     step), the final ``positions`` (n, 3, metres) and ``layers`` per garment, the ``grade`` factors
     the patterns were scaled by (``length``, and ``girth`` per ``garment/pattern``; None when not
-    graded), and the files written."""
+    graded), the step the outfit's order ``switched_at`` (None: it did not), and the files written."""
 
     outfit: str
     body: str
@@ -74,12 +74,13 @@ class DressResult:
     positions: dict[str, np.ndarray]
     layers: dict[str, np.ndarray]
     grade: dict | None = None
+    switched_at: int | None = None
     files: list[Path] = field(default_factory=list)
 
     def summary(self) -> dict:
         """The final numbers, as ``seamantic dress --json`` prints them."""
         keys = ("outfit", "body", "steps", "stopped_by", "seconds", "wall_s", "penetrating_vertices_pct",
-                "seam_gap_p95_mm", "nan", "edges_through_body", "grade")
+                "seam_gap_p95_mm", "nan", "edges_through_body", "grade", "switched_at")
         return {**{k: getattr(self, k) for k in keys}, **self.extra,
                 "files": [str(p) for p in self.files]}
 
@@ -172,7 +173,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
           semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
           substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = 4,
           edge_contacts: str = "garments", metrics: Sequence[Metric] = (layering_metrics,),
-          metrics_every: int = 1, grade: bool = True) -> DressResult:
+          metrics_every: int = 1, grade: bool = True, switch_at: int | None = None) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
 
     The body is ``body`` (``mannequin:S|M|XL|mean|mean_apart`` or an .obj file), else the outfit's,
@@ -186,11 +187,11 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     ``edge_contacts``: which edges the cloth contacts check edge to edge (``SpatialHash``'s ``edge_edge``:
     ``"garments"``, the outlines and the crossings of different garments' panel insides; ``"outline"`` leaves the
     crossings out, some 10 % faster where garments overlap little). An outfit's ``switch``
-    recomputes the layers for its new garment order at its step. Every ``metrics_every`` steps (and at the end) a frame is
-    recorded: kinetic energy (J), penetrating vertices (%), seam gap p95 (mm), NaN and each of
-    ``metrics``; ``progress(step, frame)`` sees each one. With ``out`` the draped garments
-    (``<garment>.obj|.ply|.glb``), ``metrics.json`` and ``drape.png`` are written there at the end,
-    all at once (an existing folder is replaced).
+    recomputes the layers for its new garment order at its step, or at step ``switch_at``. Every
+    ``metrics_every`` steps (and at the end) a frame is recorded: kinetic energy (J), penetrating
+    vertices (%), seam gap p95 (mm), NaN and each of ``metrics``; ``progress(step, frame)`` sees
+    each one. With ``out`` the draped garments (``<garment>.obj|.ply|.glb``), ``metrics.json`` and
+    ``drape.png`` are written there at the end, all at once (an existing folder is replaced).
     """
     if not edge_length > 0:
         raise InputError(f"edge length must be positive, got {edge_length} m")
@@ -198,6 +199,9 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         raise InputError(f"the step limit must be at least 1, got {max_steps}")
     fabric = cloth_material(material)
     outfit = load_outfit(outfit_or_garment)
+    if switch_at is not None and (outfit.switch is None or switch_at < 1):
+        raise InputError(f"{outfit.path}: no order switch to move to step {switch_at}" if outfit.switch is None
+                         else f"the switch step must be at least 1, got {switch_at}")
     spec = body or outfit.body or DRESS_BODY
     init(arch)
     person, hulls, sdf = body_scene(spec)
@@ -226,10 +230,17 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
 
     # sew without gravity until the seams are closed, then drape; the switch changes the layers
     events = [(math.ceil(solver.seam_ramp / solver.dt), lambda: setattr(solver, "gravity", GRAVITY))]
+    switched_at = None
     if outfit.switch is not None:
         switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
         after = cloth.layer(outfit_layers(switched))  # checked before the run
-        events.append((outfit.switch.at_step, lambda: _switch_layers(model, solver, after, layered)))
+
+        def switch() -> None:
+            nonlocal switched_at
+            _switch_layers(model, solver, after, layered)
+            switched_at = solver.steps
+
+        events.append((outfit.switch.at_step if switch_at is None else switch_at, switch))
     wall = 0.0
     for at, event in sorted(events, key=lambda e: e[0]):
         if at >= max_steps:
@@ -253,7 +264,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         {k: v for k, v in final.items() if k not in _BASE}, frames,
         {name: x[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
         {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
-        graded)
+        graded, switched_at)
     if out is not None:
         result.files = _write(Path(out), result, model, x, cloth.names, person)
     return result

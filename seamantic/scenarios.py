@@ -50,17 +50,20 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
     ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
     (off by default: the coarse demo relies on the layering pass and pre-positioning to keep the
     garments apart, at a sixth of the cost) and ``edge_contacts`` which edges they check edge to edge
-    (``seamantic.dress.dress``). ``progress(name, step, frame)`` sees every recorded frame.
+    (``seamantic.dress.dress``). A scenario whose order switches (Fig. 8) switches at its outfit's
+    step or after ``max_steps``, whichever comes first, and then drapes ``max_steps`` more.
+    ``progress(name, step, frame)`` sees every recorded frame.
     """
     results = {}
     for name in names:
         if name not in SCENARIOS:
             raise InputError(f"unknown scenario {name!r} (one of {', '.join(SCENARIOS)})")
         switch = load_outfit(name).switch
-        steps = max_steps + (switch.at_step if switch is not None else 0)
+        at = None if switch is None else min(switch.at_step, max_steps)
         report = None if progress is None else (lambda step, frame, name=name: progress(name, step, frame))
-        results[name] = dress_outfit(name, out=Path(out) / name, edge_length=edge_length, max_steps=steps,
-                                     semantic=semantic, self_collision=self_collision, edge_contacts=edge_contacts,
+        results[name] = dress_outfit(name, out=Path(out) / name, edge_length=edge_length,
+                                     max_steps=max_steps + (at or 0), switch_at=at, semantic=semantic,
+                                     self_collision=self_collision, edge_contacts=edge_contacts,
                                      metrics_every=metrics_every, progress=report)
     return results
 

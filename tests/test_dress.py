@@ -72,6 +72,11 @@ def test_switch_recomputes_the_layers_through_the_reasoner(tmp_path):
                    progress=lambda step, frame: frames.append(step))
     assert frames == [1, 2, 3, 4] and result.steps == 4 and result.stopped_by == "step_limit"
     assert set(result.layers["trousers"]) == {1} and set(result.layers["shirt"]) == {0}
+    assert result.switched_at == 3
+    early = dress(str(outfit), edge_length=0.06, max_steps=4, self_collision=False, switch_at=1)
+    assert early.switched_at == 1 and set(early.layers["trousers"]) == {1}
+    late = dress(str(outfit), edge_length=0.06, max_steps=4, self_collision=False, switch_at=9)
+    assert late.switched_at is None and set(late.layers["trousers"]) == {0} and set(late.layers["shirt"]) == {1}
     assert {"layer_violation_pct", "cloth_intersections"} <= set(result.extra)
     assert [f["step"] for f in result.frames] == [1, 2, 3, 4]
 
@@ -110,6 +115,8 @@ def test_command_writes_meshes_metrics_and_picture(tmp_path, capsys):
     (["skirt", "--material", "silk"], "unknown material 'silk'"),
     (["skirt", "--edge-length", "0"], "edge length must be positive"),
     (["skirt", "--body", "nobody.obj"], "nobody.obj: not a body"),
+    (["fig4", "--switch-at", "5"], "fig4.json: no order switch to move to step 5"),
+    (["fig8", "--switch-at", "0"], "the switch step must be at least 1, got 0"),
 ])
 def test_bad_input_exits_2_and_writes_nothing(argv, message, tmp_path, capsys):
     out = tmp_path / "out"

@@ -1,8 +1,8 @@
 """Signature-batched classification equals one monolithic HermiT run over the same ABox.
 
-On 150 garments the monolithic run is made in the test. On 500 it takes 10 to 20 minutes here
-(HermiT's time over the closed modules grows with about the third power of the collection: 150
-garments 11 s, 300 garments 85 s), so its result is recorded in ``reference/monolithic_hermit_500.json`` with the
+On 120 garments the monolithic run is made in the test. On 500 it takes 10 to 20 minutes here
+(HermiT's time over the closed modules grows with about the third power of the collection: 120
+garments 14 s, 150 garments 33 s), so its result is recorded in ``reference/monolithic_hermit_500.json`` with the
 digest of the TBox it ran on; ``SEAMANTIC_SLOW=1`` makes the run live, and
 ``python tests/test_scale.py`` records it again after a TBox change.
 """
@@ -21,7 +21,8 @@ from kb.store import GarmentStore, ontology_path
 from reasoning.classify import classify
 from test_classify import add_garment
 
-GARMENTS = 150
+GARMENTS, SEED = 120, 6
+"""The live comparison's collection; with this seed its garments fall in every garment class."""
 REFERENCE = Path(__file__).parent / "reference" / "monolithic_hermit_500.json"
 HULLS = ["neck", "leftArm", "rightArm", "torso", "leftLeg", "rightLeg", "bothLegs", "torsoAndLegs", None]
 
@@ -47,14 +48,14 @@ def varied_store(n: int, seed: int = 7) -> GarmentStore:
 
 
 def test_signature_batches_match_monolithic_hermit():
-    store = varied_store(GARMENTS)
+    store = varied_store(GARMENTS, SEED)
     fast = classify(store, "hermit")
     whole = classify(store, "hermit", modules="whole", property_values=False)
     assert [(e["iri"], e["classes"]) for e in fast.garments] == [(e["iri"], e["classes"]) for e in whole.garments]
     assert [(p["iri"], p["classes"]) for p in fast.patterns] == [(p["iri"], p["classes"]) for p in whole.patterns]
-    assert len(fast.patterns) > 200
-    assert {e["classes"][0] for e in fast.garments} >= {"Trousers", "Skirt", "Dress", "Pullover", "UpperGarment",
-                                                         "Garment"}
+    assert len(fast.patterns) > 170
+    assert {e["classes"][0] for e in fast.garments} >= {"Trousers", "Skirt", "Dress", "Jumpsuit", "Pullover", "Shirt",
+                                                         "UpperGarment", "Garment"}
 
 
 def _classes(report) -> dict:

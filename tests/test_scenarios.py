@@ -2,7 +2,7 @@
 layering pass: clean layering at the end, and each garment lies where its dressing order or anchors
 put it, measured by the body's signed distance where garments overlap.
 
-All six scenarios are dressed once per module at 3 cm, 60 drape steps (Fig. 8: 150 + 60), with the
+All six scenarios are dressed once per module at 3 cm, 60 drape steps (Fig. 8: 60, its switch, 60 more), with the
 solver's cloth contacts on and a frame every ``EVERY`` steps; the drape pictures and the contact sheet
 are written too."""
 
@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from kb.errors import InputError
-from seamantic.dress import body_scene, load_outfit
+from seamantic.dress import body_scene
 from seamantic.scenarios import (
     EDGE_LENGTH,
     SCENARIOS,
@@ -114,7 +114,8 @@ def test_sleeves_left_sleeve_around_the_right_arm(dressed):
 def test_fig8_switch_reorders_within_the_bound(dressed):
     """After the switch the layer violation falls to 0.5 % within a bound; the steps are recorded."""
     result = dressed[1]["fig8"]
-    at = load_outfit("fig8").switch.at_step
+    at = result.switched_at
+    assert at == STEPS  # run_scenarios: the switch after at most the scenarios' drape steps
     after = [f for f in result.frames if f["step"] > at]
     reached = next(f["step"] - at for f in after if f["layer_violation_pct"] <= 0.5)
     print(f"fig8: layer violation <= 0.5 % {reached} steps after the switch")

@@ -24,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="triangle side of the cloth meshes, metres (default: %(default)s)")
     parser.add_argument("--max-steps", type=int, default=400, metavar="N",
                         help="step limit, 1/60 s each (default: %(default)s)")
+    parser.add_argument("--switch-at", type=int, metavar="N",
+                        help="step at which an outfit's order switch (Fig. 8) takes effect (default: the outfit's)")
     parser.add_argument("--no-semantic", dest="semantic", action="store_false",
                         help="drape without the semantic layering pass")
     parser.add_argument("--no-grade", dest="grade", action="store_false",
@@ -40,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
     result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
                    max_steps=args.max_steps, semantic=args.semantic, arch=args.arch,
-                   grade=args.grade, edge_contacts=args.edge_contacts)
+                   grade=args.grade, edge_contacts=args.edge_contacts, switch_at=args.switch_at)
     summary = result.summary()
     if args.json:
         print(json.dumps(summary, indent=2))
