@@ -54,18 +54,11 @@ import taichi as ti
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, ORIGIN, body_distance
-from physics.cloth.collision import (
-    I3,
-    V2I,
-    SpatialHash,
-    bucket_of,
-    cell_of,
-    closest_on_segments,
-    closest_on_triangle,
-    layers_apart,
-    layer_bit,
-)
-from physics.cloth.solver import F1, I1, V3, ClothSolver
+from physics.cloth.collision import SpatialHash, closest_on_triangle, layer_bit, layers_apart
+from physics.cloth.edges import closest_on_segments
+from physics.cloth.grid import bucket_of, cell_of
+from physics.cloth.ndarrays import F1, I1, I2, I3, V3
+from physics.cloth.solver import ClothSolver
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 """Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
@@ -144,7 +137,7 @@ def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1,
 
 
 @ti.kernel
-def _edge_corrections(x: V3, inv_mass: F1, edge: V2I, layer: I1, span: V2I, pairs: V2I, n_pairs: ti.i32,
+def _edge_corrections(x: V3, inv_mass: F1, edge: I2, layer: I1, span: I2, pairs: I2, n_pairs: ti.i32,
                       radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
     """The rule for edge pairs of two layers (the contacts' candidates) whose closest points are within

@@ -219,7 +219,7 @@ def test_crossings_of_the_vertices_moved_past_the_slack_are_found_on_their_own(s
         fresh, outline = SpatialHash(model), SpatialHash(model, edge_edge="outline")
         for contacts in (fresh, outline):
             contacts.contacts(state.x, state.x_prev, friction=0.3)
-        assert kept.crossing_rebuilds == (1 if step < 2 else 2)
+        assert kept.crossings.rebuilds == (1 if step < 2 else 2)
         assert np.abs(fresh.dp.to_numpy() - outline.dp.to_numpy()).max() > 1e-4  # the crossings push
         np.testing.assert_array_equal(kept.hits.to_numpy(), fresh.hits.to_numpy())
         np.testing.assert_allclose(kept.dp.to_numpy(), fresh.dp.to_numpy(), atol=1e-7)

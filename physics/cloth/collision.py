@@ -8,7 +8,7 @@ triangle is damped by Coulomb friction; the triangle's vertices take the opposit
 weight and inverse mass. Corrections are summed per vertex in ``dp`` / ``hits`` for the solver to
 average and apply.
 
-Edge–edge contact: two edges that share no vertex (nor have ends sewn together, see ``sewn``) whose
+Edge–edge contact: two edges that share no vertex (nor have ends sewn together, ``edges.sewn``) whose
 closest points are closer than the thickness, with the same side rule (the side is that of the
 closest points at the start of the substep, so edges that passed through each other in it are pushed
 back, up to ``depth`` past), are pushed apart along the line between the closest points, the four
@@ -26,37 +26,16 @@ the side better (a collar sewn to a shirt's neckline rises from under what lies 
 and layered sides would push it through). Once the dressing order changes, the sides the cloth had
 are the old order's, and the pipeline takes it for every contact between layers.
 
-The grids hash cubic cells of ``cell`` metres (a typical triangle's box plus the contact band) into
-buckets, and keep the cells' lists in one array by a counting sort (``start`` / ``count``).
+The grids (``physics.cloth.grid``) hash cubic cells of ``cell`` metres (a typical triangle's box plus
+the contact band) into buckets, and keep the cells' lists in one array by a counting sort.
 
 - Candidates: the vertices are binned (one entry each; a vertex's own cell is checked from its
   position, so that cells sharing a bucket stay apart); each triangle then lists the
   vertices within ``near_reach`` of it, the contact band ``max(thickness, depth)`` plus twice
   ``near_slack``, from the cells its grown box overlaps; each edge likewise lists the checked edges
-  within it (below). The lists hold until a vertex has moved more than ``near_slack`` since they were
-  made: until then no pair can come within the band unlisted, so every contact pass checks only the
-  listed pairs.
-- Edge candidates: the checked edges (``edge_edge="outline"``: the panels' outline edges, seams and
-  hems; ``"all"``: every edge) are listed in each cell of their box, with the cell's key and the
-  edge's ends (so that a search reads them in the list's order), in a grid of ``EDGE_CELLS`` times
-  coarser cells (1 for all edges); every edge then checks the listed edges of
-  the cells its grown box overlaps. A pair is taken once: in the one cell holding the low corner of
-  the overlap of the two boxes (the querying one grown), and by the lower edge when both are listed.
-  An outline edge is thus checked against every edge: a crossing of two outlines, or of an outline
-  with the inside of a panel, is seen; two panels' insides that cross edge through edge (no vertex
-  near the other's triangles) are not, unless ``"all"`` (some 3 times the cost of the vertex–triangle
-  contacts) or, for the panels of different garments, ``"garments"``.
-- Crossings (``edge_edge="garments"``): two garments' insides crossing in a crease (an armpit) while
-  every vertex stays outside the band. The interior edges are also listed, in contact cells, by cell
-  and garment; each interior edge then checks those of the higher garments in the cells its grown box
-  overlaps; of these pairs the contacts take those whose closest points lie inside both edges (the edges
-  cross, seen along the line between them; the vertex–triangle contacts hold the rest). The crossings'
-  candidates hold per vertex: a search finds anew only those of the edges with an end moved past the
-  slack since its last, until such ends are ``DIRTY_FRACTION`` of the vertices (a few jittering
-  vertices, at a collar sewn under another garment, would otherwise have all found anew at nearly
-  every contact pass). A garment's own folds are left to the vertex–triangle and outline contacts.
-  The default: where two garments lie on each other everywhere (a pullover over a shirt), a search of
-  all crossings costs about twice the others, and one of a few moved vertices' a small part of it.
+  within it, and each interior edge the crossing ones (``physics.cloth.edges``). The lists hold until
+  a vertex has moved more than ``near_slack`` since they were made (the crossings' per vertex): until
+  then no pair can come within the band unlisted, so every contact pass checks only the listed pairs.
 - Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
   by ``slack`` metres, overlaps, and each bucket keeps a mask of its triangles' layers (``layers``),
   so that a search for other layers' features passes over the buckets of one layer. The lists are
@@ -76,25 +55,16 @@ import taichi as ti
 
 from kb.errors import InputError
 from physics.cloth.body_field import GRID, ORIGIN, body_distance
+from physics.cloth.edges import EDGE_CELLS, Crossings, EdgeLists, closest_on_segments, near_edges
+from physics.cloth.grid import MAX_SPAN, Pairs, bin_vertices, bucket_of, cell_of, cells_of, most_moved, table
 from physics.cloth.model import ClothModel
+from physics.cloth.ndarrays import F1, I1, I2, I3, V3
 
-V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
-I3 = ti.types.ndarray(dtype=ti.types.vector(3, ti.i32), ndim=1)
-F1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
-I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
-L1 = ti.types.ndarray(dtype=ti.i64, ndim=1)
-V2I = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
-
-MAX_SPAN = 256
-"""Cells along an axis beyond which a triangle's box is left out (it blew up)."""
 EDGE_MODES = (False, None, "outline", "garments", "all")
 """``SpatialHash``'s ``edge_edge``: no edge–edge contacts, or those of the outline edges, of the outline
 edges and the crossings of different garments' interior edges, or of all edges."""
 NEAR_SLACK = 0.5
 """How far the vertices may move, in cloth thicknesses, before the contact candidates are found anew."""
-EDGE_CELLS = 2.0
-"""The outline edges' grid cells, in the contact cells' side: those edges are few, so coarse cells keep
-the lookups few."""
 LAYERED = {"off": 0, "apart": 1, "all": 2}
 """``SpatialHash.layered``: no contact takes its side from the layers; those between cloth whose layers
 do not interleave there (``layers_apart``) do; every contact between two layers does (once the
@@ -102,61 +72,6 @@ dressing order changed, the sides the cloth had are the old order's)."""
 FACING = 0.5
 """With layered sides, the least |cos| between a contact's normal and the body's normal for its side to
 follow the layers (below it, a fold standing off the body, the side stays the substep's start)."""
-DIRTY_FRACTION = 0.05
-"""The share of the vertices that may have moved past the slack since the crossings' lists were made,
-each one's crossings found anew on its own, before the lists are made anew."""
-KEY_BITS = 21
-"""Bits per axis of a cell's key: keys are exact within ±2**20 cells of the origin."""
-
-
-@ti.func
-def cell_of(p, inv_cell):
-    return ti.cast(ti.floor(p * inv_cell), ti.i32)
-
-
-@ti.func
-def bucket_of(c, size, garment=0):
-    """Cell ``c``'s bucket among ``size``, a power of two (with ``garment``: that garment's in the cell)."""
-    return ((c[0] * 73856093) ^ (c[1] * 19349663) ^ (c[2] * 83492791) ^ (garment * 50331653)) & (size - 1)
-
-
-@ti.func
-def key_of(c):
-    k = ti.cast(c, ti.i64) & ti.cast((1 << KEY_BITS) - 1, ti.i64)
-    return (k[0] << (2 * KEY_BITS)) | (k[1] << KEY_BITS) | k[2]
-
-
-@ti.func
-def box_cells(lo, hi, pad, inv_cell):
-    """The cells ``lo..hi`` (inclusive) that the box ``lo..hi`` (m) grown by ``pad`` overlaps, and
-    whether it is finite and within ``MAX_SPAN`` cells and the keys' range."""
-    lo, hi = (lo - pad) * inv_cell, (hi + pad) * inv_cell
-    ok = (hi - lo).max() < MAX_SPAN and ti.max(-lo, hi).max() < (1 << (KEY_BITS - 1))  # false for NaN
-    return ti.cast(ti.floor(lo), ti.i32), ti.cast(ti.floor(hi), ti.i32), ok
-
-
-@ti.func
-def cells_of(x: ti.template(), t, pad, inv_cell):
-    """The cells that triangle ``t``'s box grown by ``pad`` (m) overlaps (``box_cells``)."""
-    a, b, c = x[t[0]], x[t[1]], x[t[2]]
-    return box_cells(ti.min(a, b, c), ti.max(a, b, c), pad, inv_cell)
-
-
-@ti.kernel
-def _bin(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids: I1):
-    """Counting sort of the vertices by the bucket of their cell."""
-    size = count.shape[0]
-    for h in range(size):
-        count[h], cursor[h] = 0, 0
-    for i in range(x.shape[0]):
-        ti.atomic_add(count[bucket_of(cell_of(x[i], inv_cell), size)], 1)
-    ti.loop_config(serialize=True)
-    for h in range(size):  # bucket h's list begins at start[h]
-        start[h + 1] = start[h] + count[h]
-    for i in range(x.shape[0]):
-        c = cell_of(x[i], inv_cell)
-        h = bucket_of(c, size)
-        ids[start[h] + ti.atomic_add(cursor[h], 1)] = i
 
 
 @ti.func
@@ -209,15 +124,6 @@ def _fill(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: t
                         ti.atomic_or(layers[h], bit)
 
 
-@ti.kernel
-def _moved(x: V3, x_build: V3) -> ti.f32:
-    """The largest distance (m) a vertex has moved since the build."""
-    most = 0.0
-    for i in range(x.shape[0]):
-        ti.atomic_max(most, (x[i] - x_build[i]).norm())
-    return most
-
-
 @ti.func
 def closest_on_triangle(p, a, b, c):
     """Barycentric coordinates of the point of triangle ``abc`` closest to ``p`` (Ericson 5.1.5)."""
@@ -252,7 +158,7 @@ def closest_on_triangle(p, a, b, c):
 
 @ti.kernel
 def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, reach: ti.f32,
-                    left_out: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
+                    left_out: I1, pairs: I2, n_pairs: I1) -> ti.i32:
     """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
     (vertex, triangle) into ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many
     there are. Triangles left out
@@ -320,9 +226,9 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.temp
 
 
 @ti.kernel
-def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.i32, edge: V2I, edge_pairs: V2I,
-              n_edge_pairs: ti.i32, cross_pairs: V2I, n_cross: ti.i32, thickness: ti.f32, depth: ti.f32,
-              friction: ti.f32, layer: I1, span: V2I, layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
+def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: I2, n_pairs: ti.i32, edge: I2, edge_pairs: I2,
+              n_edge_pairs: ti.i32, cross_pairs: I2, n_cross: ti.i32, thickness: ti.f32, depth: ti.f32,
+              friction: ti.f32, layer: I1, span: I2, layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
               dp: V3, hits: F1):
     """Sum the corrections of the candidate (vertex, triangle) pairs' contacts, then of the first
     ``n_edge_pairs`` candidate (edge, edge) pairs' and ``n_cross`` crossings', into ``dp`` / ``hits``; per
@@ -386,72 +292,6 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: V2I, n_pairs: ti.
 
 
 @ti.func
-def sewn(i, j, cd, partner: ti.template()):
-    """Whether vertex ``i`` (seam partner ``j``) is an end of edge ``cd``, or sewn to one: partners either
-    way, or sewn to the same vertex (where three panels meet)."""
-    out = False
-    for k in ti.static(range(2)):
-        c = cd[k]
-        out = out or i == c or j == c or partner[c] == i or (j >= 0 and partner[c] == j)
-    return out
-
-
-@ti.func
-def closest_on_segments(p1, q1, p2, q2):
-    """Parameters ``(s, t)`` of the closest points ``p1 + s (q1 - p1)`` and ``p2 + t (q2 - p2)`` of two
-    segments of non-zero length (Ericson, Real-Time Collision Detection, 5.1.9)."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f = d1.dot(d1), d2.dot(d2), d2.dot(r)
-    b, c = d1.dot(d2), d1.dot(r)
-    den = a * e - b * b  # ≥ 0, 0 when parallel
-    s = 0.0
-    if den > 1e-6 * a * e:
-        s = ti.math.clamp((b * f - c * e) / den, 0.0, 1.0)
-    t = (b * s + f) / e
-    if t < 0.0:
-        t, s = 0.0, ti.math.clamp(-c / a, 0.0, 1.0)
-    elif t > 1.0:
-        t, s = 1.0, ti.math.clamp((b - c) / a, 0.0, 1.0)
-    return ti.math.vec2(s, t)
-
-
-@ti.kernel
-def _list_edges(x: V3, edge: V2I, which: I1, n_edge: ti.i32, garment: I1, inv_cell: ti.f32, start: I1,
-                count: I1, cursor: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, fill: ti.template(),
-                by_garment: ti.template()) -> ti.i32:
-    """Counting sort of the edges ``which[:n_edge]`` into the buckets of the cells their boxes overlap
-    (``by_garment``: of their garment in those cells). Without ``fill``: entries per bucket into
-    ``count``, their offsets into ``start``, and the entries returned; with ``fill``: each edge's id,
-    with the cell's key and the edge's ends, into ``ids`` / ``keys`` / ``end_a`` / ``end_b`` (a search
-    reads the ends in the entries' order, not across the cloth)."""
-    size = count.shape[0]
-    if ti.static(not fill):
-        for h in range(size):
-            count[h], cursor[h] = 0, 0
-    for q in range(n_edge):
-        e = which[q]
-        a, b = x[edge[e][0]], x[edge[e][1]]
-        lo, hi, ok = box_cells(ti.min(a, b), ti.max(a, b), 0.0, inv_cell)
-        g = garment[edge[e][0]] if ti.static(by_garment) else 0
-        if ok:
-            for cx in range(lo[0], hi[0] + 1):
-                for cy in range(lo[1], hi[1] + 1):
-                    for cz in range(lo[2], hi[2] + 1):
-                        cell = ti.math.ivec3(cx, cy, cz)
-                        h = bucket_of(cell, size, g)
-                        if ti.static(fill):
-                            k = start[h] + ti.atomic_add(cursor[h], 1)
-                            ids[k], keys[k], end_a[k], end_b[k] = e, key_of(cell), a, b
-                        else:
-                            ti.atomic_add(count[h], 1)
-    if ti.static(not fill):
-        ti.loop_config(serialize=True)
-        for h in range(size):
-            start[h + 1] = start[h] + count[h]
-    return start[size]
-
-
-@ti.func
 def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, crossing, thickness,
                   depth, friction, layered, layer: ti.template(), span: ti.template(), grid: ti.template(),
                   origin: ti.template(), inv_h, dp: ti.template(), hits: ti.template()):
@@ -496,227 +336,6 @@ def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template
                 ti.atomic_add(hits[cd[1]], 1.0)
 
 
-@ti.func
-def _listed_near(keys: ti.template(), end_a: ti.template(), end_b: ti.template(), k, key, grown_lo, grown_hi, cell,
-                 inv_cell):
-    """Whether list entry ``k`` is of ``cell`` (``key``) and its edge's box overlaps the box
-    ``grown_lo..grown_hi`` with the low corner of the overlap in ``cell`` (so that a pair of edges listed
-    in several cells is taken once); and the edge's ends."""
-    ok, pc, pd = False, ti.math.vec3(0.0), ti.math.vec3(0.0)
-    if keys[k] == key:
-        pc, pd = end_a[k], end_b[k]
-        lo2, hi2 = ti.min(pc, pd), ti.max(pc, pd)
-        if not ((lo2 > grown_hi).any() or (grown_lo > hi2).any()):
-            ok = (ti.cast(ti.floor(ti.max(grown_lo, lo2) * inv_cell), ti.i32) == cell).all()
-    return ok, pc, pd
-
-
-@ti.func
-def _edges_near(pa, pb, pc, pd, reach):
-    """Whether segments ``pa-pb`` and ``pc-pd`` have closest points within ``reach`` (m)."""
-    st = closest_on_segments(pa, pb, pc, pd)
-    return not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach  # NaN kept
-
-
-@ti.kernel
-def _near_edges(x: V3, edge: V2I, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
-                ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32, left_out: I1, pairs: V2I,
-                n_pairs: I1) -> ti.i32:
-    """Each edge's binned (``checked``) edges within ``reach`` (m), sharing no vertex nor sewn to it, as
-    (edge, edge) into ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many there
-    are. A pair of two checked
-    edges is taken by the lower one, and each pair in the one cell holding the low corner of the overlap
-    of the querying edge's box grown by ``reach`` and the binned one's box (``_listed_near``). Edges left
-    out are counted into ``left_out[1]``."""
-    size = start.shape[0] - 1
-    for e in range(n_edge):
-        ab = edge[e]
-        pa, pb = x[ab[0]], x[ab[1]]
-        lo, hi = ti.min(pa, pb), ti.max(pa, pb)
-        clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
-        if not ok:
-            ti.atomic_add(left_out[1], 1)
-            continue
-        ja, jb, mine = partner[ab[0]], partner[ab[1]], checked[e]
-        grown_lo, grown_hi = lo - reach, hi + reach
-        for cx in range(clo[0], chi[0] + 1):
-            for cy in range(clo[1], chi[1] + 1):
-                for cz in range(clo[2], chi[2] + 1):
-                    cell = ti.math.ivec3(cx, cy, cz)
-                    key, h = key_of(cell), bucket_of(cell, size)
-                    for k in range(start[h], start[h + 1]):
-                        ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, grown_lo, grown_hi, cell, inv_cell)
-                        if not ok:
-                            continue
-                        f = ids[k]
-                        if f == e or (mine and f < e):
-                            continue
-                        cd = edge[f]
-                        if sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
-                            continue
-                        if _edges_near(pa, pb, pc, pd, reach):
-                            q = ti.atomic_add(n_pairs[0], 1)
-                            if q < pairs.shape[0]:
-                                pairs[q] = ti.math.ivec2(e, f)
-    return n_pairs[0]
-
-
-ALL, CLEAN, DIRTY = 0, 1, 2
-"""``_near_crossings``' lists: of every interior edge (the higher garments' taken), or, for the edges with a
-moved end, of the edges not moved since the lists were made (the other garments'), or of those moved since."""
-
-
-@ti.kernel
-def _near_crossings(x: V3, edge: V2I, which: I1, n_which: ti.i32, garment: I1, n_garment: ti.i32, partner: I1,
-                    inv_cell: ti.f32, start: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32,
-                    listed: ti.template(), dirty: I1, moved: I1, pairs: V2I, n_pairs: I1) -> ti.i32:
-    """For each of the edges ``which[:n_which]``, the edges listed by cell and garment (``_list_edges``) of
-    the higher garments (``listed``: ``ALL``), or of the other garments (``CLEAN``: those with no ``dirty``
-    end; ``DIRTY``: a pair of two edges with a ``moved`` end taken by the lower garment's), within
-    ``reach`` (m) (``_edges_near``), sharing no vertex nor sewn to it, as (edge, edge) into
-    ``pairs`` after the first ``n_pairs[0]`` while there is room; returns how many there are."""
-    size = start.shape[0] - 1
-    for q in range(n_which):
-        e = which[q]
-        ab, own = edge[e], garment[edge[e][0]]
-        pa, pb = x[ab[0]], x[ab[1]]
-        lo, hi = ti.min(pa, pb), ti.max(pa, pb)
-        clo, chi, ok = box_cells(lo, hi, reach, inv_cell)
-        if not ok:  # left out: counted by the outline search
-            continue
-        ja, jb, grown_lo, grown_hi = partner[ab[0]], partner[ab[1]], lo - reach, hi + reach
-        for cx in range(clo[0], chi[0] + 1):
-            for cy in range(clo[1], chi[1] + 1):
-                for cz in range(clo[2], chi[2] + 1):
-                    cell = ti.math.ivec3(cx, cy, cz)
-                    key = key_of(cell)
-                    for g in range(own + 1 if ti.static(listed == ALL) else 0, n_garment):
-                        if g == own:
-                            continue
-                        h = bucket_of(cell, size, g)
-                        for k in range(start[h], start[h + 1]):
-                            ok, pc, pd = _listed_near(keys, end_a, end_b, k, key, grown_lo, grown_hi, cell, inv_cell)
-                            if not ok:
-                                continue
-                            if not _edges_near(pa, pb, pc, pd, reach):
-                                continue
-                            f = ids[k]
-                            cd = edge[f]
-                            if garment[cd[0]] != g or sewn(ab[0], ja, cd, partner) or sewn(ab[1], jb, cd, partner):
-                                continue  # another garment's list in the same bucket, or sewn
-                            if ti.static(listed == CLEAN):
-                                if dirty[cd[0]] + dirty[cd[1]] > 0:  # listed where it was
-                                    continue
-                            if ti.static(listed == DIRTY):
-                                if g < own and moved[cd[0]] + moved[cd[1]] > 0:  # found from its side
-                                    continue
-                            r = ti.atomic_add(n_pairs[0], 1)
-                            if r < pairs.shape[0]:
-                                pairs[r] = ti.math.ivec2(e, f)
-    return n_pairs[0]
-
-
-@ti.kernel
-def _moved_past(x: V3, x_ref: V3, slack: ti.f32, moved: I1, dirty: I1) -> ti.math.ivec2:
-    """Flag in ``moved`` the vertices more than ``slack`` (m) from their reference position ``x_ref``,
-    and in ``dirty`` (kept until cleared); their reference becomes ``x``. Returns (moved, newly dirty)."""
-    n_moved, n_new = 0, 0
-    for i in range(x.shape[0]):
-        moved[i] = 0
-        if (x[i] - x_ref[i]).norm() > slack:
-            moved[i] = 1
-            x_ref[i] = x[i]
-            n_moved += 1
-            if dirty[i] == 0:
-                dirty[i] = 1
-                n_new += 1
-    return ti.math.ivec2(n_moved, n_new)
-
-
-@ti.kernel
-def _flagged_edges(which: I1, n_which: ti.i32, edge: V2I, flag: I1, out: I1, counter: I1) -> ti.i32:
-    """The edges of ``which[:n_which]`` with a flagged end into ``out``; returns how many."""
-    counter[0] = 0
-    for q in range(n_which):
-        ab = edge[which[q]]
-        if flag[ab[0]] + flag[ab[1]] > 0:
-            out[ti.atomic_add(counter[0], 1)] = which[q]
-    return counter[0]
-
-
-@ti.kernel
-def _drop_moved(pairs: V2I, n_pairs: ti.i32, edge: V2I, moved: I1) -> ti.i32:
-    """Drop the (edge, edge) pairs of ``pairs[:n_pairs]`` with a ``moved`` end, keeping the others in order;
-    returns how many are kept."""
-    kept = 0
-    ti.loop_config(serialize=True)
-    for q in range(n_pairs):
-        ab, cd = edge[pairs[q][0]], edge[pairs[q][1]]
-        if moved[ab[0]] + moved[ab[1]] + moved[cd[0]] + moved[cd[1]] == 0:
-            pairs[kept] = pairs[q]
-            kept += 1
-    return kept
-
-
-def _table(n: int) -> tuple[ti.Ndarray, ti.Ndarray, ti.Ndarray]:
-    """``start`` (buckets + 1, zeroed), ``count`` and ``cursor`` for a power of two ≥ 2n buckets."""
-    size = int(2 ** np.ceil(np.log2(2 * max(n, 1) + 1)))
-    start = ti.ndarray(ti.i32, shape=size + 1)
-    start.fill(0)
-    return start, ti.ndarray(ti.i32, shape=size), ti.ndarray(ti.i32, shape=size)
-
-
-class _Pairs:
-    """A list of candidate pairs that grows to hold what a search finds."""
-
-    def __init__(self, capacity: int):
-        self.pairs = ti.Vector.ndarray(2, ti.i32, shape=max(capacity, 1))
-        self.counter = ti.ndarray(ti.i32, shape=1)
-        self.n = 0
-
-    def find(self, search, *args, keep: int = 0) -> None:
-        """Run ``search(*args, pairs, counter)`` (a ``_near_*`` kernel) after the first ``keep`` pairs,
-        again in a larger list if it did not hold them."""
-        self.counter.fill(keep)
-        self.n = int(search(*args, self.pairs, self.counter))
-        if self.n > self.pairs.shape[0]:
-            grown = np.zeros((int(1.5 * self.n), 2), dtype=np.int32)
-            grown[:keep] = self.pairs.to_numpy()[:keep]
-            self.pairs = ti.Vector.ndarray(2, ti.i32, shape=len(grown))
-            self.pairs.from_numpy(grown)
-            self.counter.fill(keep)
-            self.n = int(search(*args, self.pairs, self.counter))
-
-
-class _EdgeLists:
-    """Edges listed in the buckets of the cells of ``inv_cell`` (1/m) their boxes overlap (``by_garment``:
-    buckets by cell and garment), ``_list_edges``."""
-
-    def __init__(self, which: np.ndarray, inv_cell: float, by_garment: bool = False):
-        self.n, self.inv_cell, self.by_garment = len(which), inv_cell, by_garment
-        self.which = ti.ndarray(ti.i32, shape=max(self.n, 1))
-        self.which.from_numpy(np.resize(which.astype(np.int32), max(self.n, 1)))
-        self.start, self.count, self.cursor = _table(self.n)
-        self._room(4 * max(self.n, 1))
-
-    def _room(self, size: int) -> None:
-        self.ids, self.keys = ti.ndarray(ti.i32, shape=size), ti.ndarray(ti.i64, shape=size)
-        self.end_a, self.end_b = ti.Vector.ndarray(3, ti.f32, shape=size), ti.Vector.ndarray(3, ti.f32, shape=size)
-
-    def fill(self, x: ti.Ndarray, edge: ti.Ndarray, garment: ti.Ndarray) -> None:
-        """List the edges at positions ``x``."""
-        if self.n:
-            args = (x, edge, self.which, self.n, garment, self.inv_cell, self.start, self.count, self.cursor)
-            needed = int(_list_edges(*args, self.ids, self.keys, self.end_a, self.end_b, False, self.by_garment))
-            if needed > self.ids.shape[0]:
-                self._room(int(1.25 * needed))
-            _list_edges(*args, self.ids, self.keys, self.end_a, self.end_b, True, self.by_garment)
-
-    def entries(self) -> tuple:
-        """The lists as a search takes them: ``inv_cell``, ``start``, ``ids``, ``keys``, ``end_a``, ``end_b``."""
-        return self.inv_cell, self.start, self.ids, self.keys, self.end_a, self.end_b
-
-
 class SpatialHash:
     """Vertex–triangle and edge–edge contacts and triangle features of one model (module docstring).
 
@@ -729,8 +348,9 @@ class SpatialHash:
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
     docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
-    ``model.dist_idx``. ``rebuilds`` counts the candidate searches, ``crossing_rebuilds`` the searches of all
-    crossings (``_crossing_candidates``). ``layered`` (one of ``LAYERED``,
+    ``model.dist_idx``. ``rebuilds`` counts the candidate searches; ``crossings``
+    (``physics.cloth.edges.Crossings``; None where no two garments' interior edges are checked) finds the
+    crossings' candidates. ``layered`` (one of ``LAYERED``,
     settable between steps): which contacts between layers take their side from ``model.layer``
     (``layered_side``) instead of the substep's start.
     """
@@ -746,15 +366,15 @@ class SpatialHash:
         self.cell = float(np.median(side)) + 2.0 * max(model.thickness, self.depth)
         self.inv_cell = 1.0 / self.cell
         self.reach = 0.0
-        self.start, self.count, self.cursor = _table(len(t))
+        self.start, self.count, self.cursor = table(len(t))
         self.entries = ti.ndarray(ti.i32, shape=8 * max(len(t), 1))
         self.layers = ti.ndarray(ti.i32, shape=self.count.shape[0])
         self.x_build = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.built = -1
-        self.v_start, self.v_count, self.v_cursor = _table(model.n)
+        self.v_start, self.v_count, self.v_cursor = table(model.n)
         self.v_ids = ti.ndarray(ti.i32, shape=model.n)
         self.x_near = ti.Vector.ndarray(3, ti.f32, shape=model.n)
-        self.near = {"triangles": _Pairs(2 * model.n), "edges": _Pairs(model.n), "crossings": _Pairs(1)}
+        self.near = {"triangles": Pairs(2 * model.n), "edges": Pairs(model.n), "crossings": Pairs(1)}
         self.rebuilds = 0
         self.layered = "off"
         self.dp = ti.Vector.ndarray(3, ti.f32, shape=model.n)
@@ -766,24 +386,17 @@ class SpatialHash:
         if edge_edge not in EDGE_MODES:
             raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
         self.n_edge = len(model.edges) if edge_edge else 0
+        self.checked, self.crossings = None, None
         if self.n_edge:
             outline = edge_edge in ("outline", "garments")
             check = model.outline if outline else np.arange(self.n_edge, dtype=np.int32)
             self.e_checked = ti.ndarray(ti.i32, shape=self.n_edge)
             self.e_checked.from_numpy(np.isin(np.arange(self.n_edge), check).astype(np.int32))
-            self.checked = _EdgeLists(check, self.inv_cell / (EDGE_CELLS if outline else 1.0))
-            several = edge_edge == "garments" and len(np.unique(model.garment_id)) > 1
-            self.n_garment = int(model.garment_id.max()) + 1 if several else 0
-            interior = np.setdiff1d(np.arange(self.n_edge, dtype=np.int32), check) if several else check[:0]
-            self.crossings = _EdgeLists(interior, self.inv_cell, by_garment=True)
-            if self.crossings.n:
-                self.moved_since = _EdgeLists(interior, self.inv_cell, by_garment=True)
-                """The edges moved since the crossings' lists were made (``dirty``), listed anew each search."""
-                self.x_cross = ti.Vector.ndarray(3, ti.f32, shape=model.n)
-                """Each vertex's position at the crossings' last search for it."""
-                self.moved, self.dirty = ti.ndarray(ti.i32, shape=model.n), ti.ndarray(ti.i32, shape=model.n)
-                self.moved_edges = ti.ndarray(ti.i32, shape=self.crossings.n)
-                self.n_dirty, self.crossing_rebuilds = 0, 0
+            self.checked = EdgeLists(check, self.inv_cell / (EDGE_CELLS if outline else 1.0))
+            interior = np.setdiff1d(np.arange(self.n_edge, dtype=np.int32), check)
+            if edge_edge == "garments" and len(np.unique(model.garment_id)) > 1 and len(interior):
+                self.crossings = Crossings(model, interior, self.inv_cell, self.near_slack, self.near_reach)
+                self.near["crossings"] = self.crossings.found
 
     @property
     def layered(self) -> str:
@@ -800,7 +413,7 @@ class SpatialHash:
         """Make the feature lists valid at positions ``x``: list each triangle in the cells its box,
         grown by ``slack``, overlaps, unless no vertex has moved more than ``slack`` since the last build."""
         m = self.model
-        if self.built == m.layer_version and _moved(x, self.x_build) <= self.slack:
+        if self.built == m.layer_version and most_moved(x, self.x_build) <= self.slack:
             return
         args = (x, m.tri, len(m.triangles))
         grid = (self.slack, self.inv_cell, self.start)
@@ -826,50 +439,20 @@ class SpatialHash:
         """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than
         ``near_slack`` since they were found."""
         m = self.model
-        if self.rebuilds and _moved(x, self.x_near) <= self.near_slack:
+        if self.rebuilds and most_moved(x, self.x_near) <= self.near_slack:
             return
         self.rebuilds += 1
         self.x_near.copy_from(x)
-        _bin(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids)
+        bin_vertices(x, self.inv_cell, self.v_start, self.v_count, self.v_cursor, self.v_ids)
         self.near["triangles"].find(_near_triangles, x, m.tri, len(m.triangles), m.partner, self.inv_cell,
                                     self.v_start, self.v_ids, self.near_reach, self.left_out)
-        if self.n_edge and self.checked.n:
+        if self.checked is not None and self.checked.n:
             c = self.checked
             c.fill(x, m.dist_idx, m.garment)
-            self.near["edges"].find(_near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner, *c.entries(),
+            self.near["edges"].find(near_edges, x, m.dist_idx, self.n_edge, self.e_checked, m.partner, *c.entries(),
                                     self.near_reach, self.left_out)
-        if self.n_edge and self.crossings.n:
-            self._crossing_candidates(x)
-
-    def _crossing_candidates(self, x: ti.Ndarray) -> None:
-        """Find the crossings (``near["crossings"]``) of the edges with an end moved past ``near_slack`` since
-        the crossings' last search for it (``x_cross``); of all edges once those ends are more than
-        ``DIRTY_FRACTION`` of the vertices since the lists were made (``dirty``)."""
-        m, c, since, found = self.model, self.crossings, self.moved_since, self.near["crossings"]
-        n_moved, n_new = 1, 0
-        if self.crossing_rebuilds:
-            n_moved, n_new = (int(v) for v in _moved_past(x, self.x_cross, self.near_slack, self.moved, self.dirty))
-        if n_moved == 0:
-            return
-        args = (m.dist_idx, c.which, c.n, m.garment, self.n_garment, m.partner)
-        if not self.crossing_rebuilds or self.n_dirty + n_new > DIRTY_FRACTION * m.n:
-            self.crossing_rebuilds += 1
-            self.x_cross.copy_from(x)
-            self.dirty.fill(0)
-            self.n_dirty = 0
-            c.fill(x, m.dist_idx, m.garment)
-            found.find(_near_crossings, x, *args, *c.entries(), self.near_reach, ALL, self.dirty, self.moved)
-            return
-        self.n_dirty += n_new
-        kept = int(_drop_moved(found.pairs, found.n, m.dist_idx, self.moved))
-        since.n = int(_flagged_edges(c.which, c.n, m.dist_idx, self.dirty, since.which, found.counter))
-        since.fill(self.x_cross, m.dist_idx, m.garment)
-        n = int(_flagged_edges(c.which, c.n, m.dist_idx, self.moved, self.moved_edges, found.counter))
-        args = (m.dist_idx, self.moved_edges, n, m.garment, self.n_garment, m.partner)
-        found.find(_near_crossings, self.x_cross, *args, *c.entries(), self.near_reach, CLEAN, self.dirty, self.moved,
-                   keep=kept)
-        found.find(_near_crossings, self.x_cross, *args, *since.entries(), self.near_reach, DIRTY, self.dirty,
-                   self.moved, keep=found.n)
+        if self.crossings is not None:
+            self.crossings.find(x)
 
     def check(self) -> None:
         """Warn about the triangles and edges the contact passes left out since the last check (once

@@ -25,14 +25,8 @@ from tqdm import tqdm
 from physics.cloth.body_field import GRID, ORIGIN, body_distance, clear_of_body, project_out, settle
 from physics.cloth.collision import SpatialHash
 from physics.cloth.model import ClothModel
+from physics.cloth.ndarrays import F1, F4, I1, I2, I4, V3
 from physics.cloth.state import ClothState
-
-V3 = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
-F1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
-I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
-I2 = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
-I4 = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
-F4 = ti.types.ndarray(dtype=ti.math.vec4, ndim=1)
 
 SWEEPS_PER_LAUNCH = 5
 """Jacobi sweeps unrolled into one launch of ``_project`` when no contacts come between them: a launch
