@@ -1,9 +1,9 @@
 """Shared fixtures: the third-party data in ../shared/data, read in place; and the order of the tests.
 
-The suite runs on two workers (pytest-xdist, ``--dist loadgroup``, see pyproject.toml): a module whose
-module-wide fixture is costly keeps its tests on one worker (``pytest.mark.xdist_group``), the others'
-tests are spread one by one. Those modules are collected first, so that the longest one (the scenario
-drapes, some 10 minutes) starts at once and the rest fill the other worker."""
+The suite runs on two workers (pytest-xdist, ``--dist loadgroup``, see pyproject.toml): the tests of a
+costly module-wide fixture are kept on one worker (``pytest.mark.xdist_group``), the others are
+spread one by one. Those modules are collected first, so that the longest groups (the scenario
+drapes, two of some 5 minutes each) start at once, one on each worker, and the rest fill in."""
 
 import os
 from pathlib import Path

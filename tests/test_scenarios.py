@@ -2,9 +2,9 @@
 layering pass: clean layering at the end, and each garment lies where its dressing order or anchors
 put it, measured by the body's signed distance where garments overlap.
 
-All six scenarios are dressed once per module at 3 cm, 60 drape steps (Fig. 8: 60, its switch, 60 more), with the
-solver's cloth contacts on and a frame every ``EVERY`` steps; the drape pictures and the contact sheet
-are written too."""
+All six scenarios are dressed once per module, in two groups, at 3 cm, 60 drape steps (Fig. 8: 60, its
+switch, 60 more), with the solver's cloth contacts on and a frame every ``EVERY`` steps; the drape
+pictures and a contact sheet are written too."""
 
 import numpy as np
 import pytest
@@ -21,8 +21,10 @@ from seamantic.scenarios import (
     run_scenarios,
 )
 
-pytestmark = pytest.mark.xdist_group("scenarios")
-"""One worker dresses them all once (see conftest.py)."""
+ORDERS, SHAPES = ("fig4", "fig5", "fig8"), ("fig6", "fig7", "sleeves")
+"""The scenarios in two module-wide drapes, each on one worker (see conftest.py): those whose garment
+orders are compared with each other, and the rest."""
+orders, shapes = pytest.mark.xdist_group("scenario-orders"), pytest.mark.xdist_group("scenario-shapes")
 
 STEPS = 60
 EVERY = 3
@@ -32,10 +34,26 @@ SWITCH_BOUND = 30
 """Steps after Fig. 8's switch within which its layer violation falls to 0.5 % (recorded: see the test)."""
 
 
-@pytest.fixture(scope="module")
-def dressed(tmp_path_factory):
+def _dress(tmp_path_factory, names):
     out = tmp_path_factory.mktemp("scenarios")
-    return out, run_scenarios(out, max_steps=STEPS, metrics_every=EVERY, self_collision=True)
+    return out, run_scenarios(out, names=names, max_steps=STEPS, metrics_every=EVERY, self_collision=True)
+
+
+@pytest.fixture(scope="module")
+def ordered(tmp_path_factory):
+    return _dress(tmp_path_factory, ORDERS)
+
+
+@pytest.fixture(scope="module")
+def shaped(tmp_path_factory):
+    return _dress(tmp_path_factory, SHAPES)
+
+
+@pytest.fixture
+def dressed(request):
+    """The drape of the test's group: ``ordered`` or ``shaped``."""
+    group = next(request.node.iter_markers("xdist_group")).args[0]
+    return request.getfixturevalue("ordered" if group == "scenario-orders" else "shaped")
 
 
 def order(dressed, name, outer, inner):
@@ -49,8 +67,9 @@ KNOWN = {
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN[n], strict=False))
-                                  if n in KNOWN else n for n in SCENARIOS])
+@pytest.mark.parametrize("name", [pytest.param(n, marks=[orders if n in ORDERS else shapes]
+                                               + ([pytest.mark.xfail(reason=KNOWN[n], strict=False)] if n in KNOWN else []))
+                                  for n in SCENARIOS])
 def test_final_layering_is_clean(dressed, name):
     result = dressed[1][name]
     assert not result.nan
@@ -58,11 +77,13 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
+@orders
 def test_fig4_shirt_lies_over_the_trousers(dressed):
     shirt = order(dressed, "fig4", ["shirt"], ["trousers"])
     assert shirt.vertices > 50 and shirt.in_order_pct >= 95 and shirt.mean_gap_mm > 0
 
 
+@orders
 def test_fig5_follows_the_reversed_order(dressed):
     """Fig. 5 differs from Fig. 4 only by the order, and the sign of (shirt - trousers) flips."""
     trousers = order(dressed, "fig5", ["trousers"], ["shirt"])
@@ -71,6 +92,7 @@ def test_fig5_follows_the_reversed_order(dressed):
     assert fig4.mean_gap_mm > 0 > fig5.mean_gap_mm
 
 
+@shapes
 def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
     """The pullover lies over the shirt and the trousers; the collar, stated over everything, rises from
     the shirt's neckline above the pullover's lower one and is nowhere under the pullover."""
@@ -81,6 +103,7 @@ def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
     assert collar.vertices == 0 or (collar.in_order_pct >= 90 and collar.mean_gap_mm > 0)
 
 
+@shapes
 @pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline; lying over the pullover "
                           "needs a turn-down collar with a roll line, which flat rest-shape bending cannot hold",
                    strict=False)
@@ -89,6 +112,7 @@ def test_fig6_collar_lies_over_the_pullover(dressed):
     assert collar.vertices > 5 and collar.in_order_pct >= 90 and collar.mean_gap_mm > 0
 
 
+@shapes
 def test_fig7_dress_is_worn_back_to_front(dressed):
     x = dressed[1]["fig7"].positions["dress"]
     panel = garment_mesh("fig7", "dress", EDGE_LENGTH).panel_of_vertex
@@ -101,6 +125,7 @@ def _axis_distance(hull, points):
     return np.hypot(r, np.maximum(0.0, np.maximum(t - hull.length, -t)))
 
 
+@shapes
 def test_sleeves_left_sleeve_around_the_right_arm(dressed):
     result = dressed[1]["sleeves"]
     x, panel = result.positions["jacket"], garment_mesh("sleeves", "jacket", EDGE_LENGTH).panel_of_vertex
@@ -111,6 +136,7 @@ def test_sleeves_left_sleeve_around_the_right_arm(dressed):
         assert closer.mean() >= 0.75, side
 
 
+@orders
 def test_fig8_switch_reorders_within_the_bound(dressed):
     """After the switch the layer violation falls to 0.5 % within a bound; the steps are recorded."""
     result = dressed[1]["fig8"]
@@ -122,17 +148,19 @@ def test_fig8_switch_reorders_within_the_bound(dressed):
     assert reached <= SWITCH_BOUND
 
 
+@orders
 def test_fig8_ends_in_the_order_of_fig5(dressed):
     trousers = order(dressed, "fig8", ["trousers"], ["shirt"])
     assert trousers.vertices > 50 and trousers.in_order_pct >= 95 and trousers.mean_gap_mm > 0
 
 
-def test_contact_sheet_holds_every_scenario(dressed):
+@orders
+def test_contact_sheet_holds_the_scenarios(dressed):
     out, results = dressed
     sheet = contact_sheet_png(results, out / "scenarios.png")
     with Image.open(sheet) as image:
         tile = Image.open(out / "fig4" / "drape.png")
-        assert image.width == 2 * tile.width and image.height > 3 * tile.height
+        assert image.width == 2 * tile.width and image.height > 2 * tile.height  # 3 tiles: 2 rows
 
 
 def test_unknown_scenario_is_bad_input(tmp_path):
