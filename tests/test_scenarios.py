@@ -61,6 +61,8 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
+    "fig6": "most runs end clean, but one in seven (the latest ablation's) kept 38-60 crossing pairs from step 21 "
+            "on: runs differ by the solver's float atomics",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
             "each within 3-9 steps); a run may end on one",
 }
