@@ -77,8 +77,10 @@ def load_body(obj_path: str | Path, segmentation_path: str | Path | None = None,
     raw = _read_segmentation(segmentation_path, len(vertices))
     segments = {p: raw[p] for p in PARTS}
     segments["head"] = head_vertices(vertices, raw)
-    points = detect_feature_points(vertices, faces, segments, source=str(obj_path))
-    return Body(name or obj_path.stem, vertices, faces, segments, points)
+    heights = landmark_heights(vertices, faces, segments, str(obj_path))
+    body = Body(name or obj_path.stem, vertices, faces, segments, detect_feature_points(vertices, segments, heights))
+    body.__dict__["heights"] = heights  # measured once: seeds the cached property
+    return body
 
 
 def body_from_spec(spec: str, segmentation_path: str | Path | None = None) -> Body:

@@ -146,8 +146,8 @@ def landmark_heights(vertices: np.ndarray, faces: np.ndarray, segments: dict[str
             "neck": neck, "chin": chin}
 
 
-def detect_feature_points(vertices: np.ndarray, faces: np.ndarray, segments: dict[str, np.ndarray],
-                          source: str = "body") -> dict[str, np.ndarray]:
-    """The 11 feature points of an A-pose body with a GarmentCode segmentation (plus ``head``)."""
-    h = landmark_heights(vertices, faces, segments, source)
+def detect_feature_points(vertices: np.ndarray, segments: dict[str, np.ndarray],
+                          h: dict[str, float]) -> dict[str, np.ndarray]:
+    """The 11 feature points of an A-pose body with a GarmentCode segmentation (plus ``head``), given
+    its ``landmark_heights`` ``h``."""
     return feature_points_at(vertices, segments, h["neck"], h["bust"], h["waist"], (h["waist"] + h["hips"]) / 2)
