@@ -79,6 +79,26 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
+PIERCED = ("a trouser leg's inseam closes across the left ankle: the leg hull is as wide as the thigh, so at the hem "
+           "the pre-positioned panels leave about half the ring open and the seam's straight pull runs through the "
+           "ankle; the body keeps the vertices out while the ankle stays through stretched triangles")
+"""Why Fig. 5 and Fig. 6 have cloth edges through the body (9 and 7 in the last run)."""
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=[orders if n in ORDERS else shapes]
+                                               + ([pytest.mark.xfail(reason=PIERCED, strict=False)]
+                                                  if n in ("fig5", "fig6") else []))
+                                  for n in SCENARIOS if n != "sleeves"])
+def test_no_cloth_edge_through_the_body(dressed, name):
+    """GarmentCode's failure test at its strictest: no edge of any garment passes through the body (a
+    seam that closed across a limb leaves some, a trouser leg's inseam across the ankle), and at most
+    1 % of the cloth vertices are inside it. Not for the swapped sleeves: each sleeve is sewn to the
+    armhole on the other side, so the jacket is stretched across the chest, as the scenario means to show."""
+    result = dressed[1][name]
+    assert result.edges_through_body == 0
+    assert result.penetrating_vertices_pct <= 1.0
+
+
 @orders
 def test_fig4_shirt_lies_over_the_trousers(dressed):
     shirt = order(dressed, "fig4", ["shirt"], ["trousers"])
