@@ -147,7 +147,8 @@ def landmark_heights(vertices: np.ndarray, faces: np.ndarray, segments: dict[str
 
 
 def detect_feature_points(vertices: np.ndarray, segments: dict[str, np.ndarray],
-                          h: dict[str, float]) -> dict[str, np.ndarray]:
+                          heights: dict[str, float]) -> dict[str, np.ndarray]:
     """The 11 feature points of an A-pose body with a GarmentCode segmentation (plus ``head``), given
-    its ``landmark_heights`` ``h``."""
+    its ``landmark_heights`` (m)."""
+    h = heights
     return feature_points_at(vertices, segments, h["neck"], h["bust"], h["waist"], (h["waist"] + h["hips"]) / 2)
