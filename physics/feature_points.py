@@ -150,5 +150,5 @@ def detect_feature_points(vertices: np.ndarray, segments: dict[str, np.ndarray],
                           heights: dict[str, float]) -> dict[str, np.ndarray]:
     """The 11 feature points of an A-pose body with a GarmentCode segmentation (plus ``head``), given
     its ``landmark_heights`` (m)."""
-    h = heights
-    return feature_points_at(vertices, segments, h["neck"], h["bust"], h["waist"], (h["waist"] + h["hips"]) / 2)
+    neck, bust, waist, hips = (heights[k] for k in ("neck", "bust", "waist", "hips"))
+    return feature_points_at(vertices, segments, neck, bust, waist, (waist + hips) / 2)

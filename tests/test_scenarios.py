@@ -69,9 +69,15 @@ KNOWN = {
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=[orders if n in ORDERS else shapes]
-                                               + ([pytest.mark.xfail(reason=KNOWN[n], strict=False)] if n in KNOWN else []))
-                                  for n in SCENARIOS])
+def scenarios(known: dict[str, str], names=SCENARIOS) -> list:
+    """Each of ``names`` as a test parameter in its drape's group, a non-strict xfail where ``known``
+    gives the reason."""
+    return [pytest.param(n, marks=[orders if n in ORDERS else shapes]
+                         + ([pytest.mark.xfail(reason=known[n], strict=False)] if n in known else []))
+            for n in names]
+
+
+@pytest.mark.parametrize("name", scenarios(KNOWN))
 def test_final_layering_is_clean(dressed, name):
     result = dressed[1][name]
     assert not result.nan
@@ -79,16 +85,14 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
-PIERCED = ("a trouser leg's inseam closes across the left ankle: the leg hull is as wide as the thigh, so at the hem "
-           "the pre-positioned panels leave about half the ring open and the seam's straight pull runs through the "
-           "ankle; the body keeps the vertices out while the ankle stays through stretched triangles")
-"""Why Fig. 5 and Fig. 6 have cloth edges through the body (9 and 7 in the last run)."""
+_PIERCED = ("a trouser leg's inseam closes across the left ankle: the leg hull is as wide as the thigh, so at the hem "
+            "the pre-positioned panels leave about half the ring open and the seam's straight pull runs through the "
+            "ankle; the body keeps the vertices out while the ankle stays through stretched triangles")
+PIERCED = {"fig5": _PIERCED, "fig6": _PIERCED}
+"""Scenarios with cloth edges through the body (9 and 7 in the last run), and why."""
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=[orders if n in ORDERS else shapes]
-                                               + ([pytest.mark.xfail(reason=PIERCED, strict=False)]
-                                                  if n in ("fig5", "fig6") else []))
-                                  for n in SCENARIOS if n != "sleeves"])
+@pytest.mark.parametrize("name", scenarios(PIERCED, [n for n in SCENARIOS if n != "sleeves"]))
 def test_no_cloth_edge_through_the_body(dressed, name):
     """GarmentCode's failure test at its strictest: no edge of any garment passes through the body (a
     seam that closed across a limb leaves some, a trouser leg's inseam across the ankle), and at most
