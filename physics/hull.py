@@ -2,6 +2,9 @@
 
 As the paper builds them: the segment's principal axis (PCA of its vertices), the segment's points
 projected along it onto the normal plane, and the 2D convex hull of those, swept along the axis.
+Beyond the paper, each hull also keeps its cross-section ``profile``: the convex hull of the points
+near each height, and of the body attached there (the pelvis, at the top of a leg), so
+that a pattern can be wrapped close round an ankle and not at the thigh's width.
 Coordinates on a hull are cylindrical: ``t`` along the axis from its lower end (m), ``angle`` in the
 normal plane (rad, 0 toward the body's front, pi/2 toward ``basis[1]``) and ``r`` from the axis (m).
 """
@@ -11,11 +14,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, cKDTree
 
 from kb.anatomy import FEATURE_POINTS_ON_SEGMENT
 from physics.body import Body
 
+
+SLAB = 0.02
+"""Spacing (m) of the cross-sections of a hull's ``profile`` along its axis."""
+SLAB_REACH = 0.03
+"""Each cross-section is the convex hull of the segment's points within this (m) of its height."""
+PROFILE_ANGLES = 180
+"""Directions sampled round each cross-section, evenly from angle 0 (the front)."""
+ATTACHED = 0.05
+"""Body points of other segments within this (m) of a segment, and within its hull, count in its profile."""
+_CORE = 0.01
+"""Radius (m) of a disc round the axis that every cross-section contains, so that it encloses the axis."""
 
 _UP = np.array([0.0, 1.0, 0.0])
 _FRONT = np.array([0.0, 0.0, 1.0])
@@ -33,19 +47,13 @@ class SegmentHull:
     length: float
     basis: np.ndarray
     polygon: np.ndarray
+    profile: np.ndarray
+    """(T, PROFILE_ANGLES) radii (m) of the cross-sections at t = 0, SLAB, 2 SLAB, ... in the directions
+    ``2 pi j / PROFILE_ANGLES``; each is within the hull's ``radius``."""
 
     def radius(self, angle: np.ndarray) -> np.ndarray:
         """Distance (m) from the axis to the hull boundary in each direction ``angle`` (rad)."""
-        angle = np.asarray(angle, dtype=np.float64)
-        d = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-        edge = np.roll(self.polygon, -1, axis=0) - self.polygon
-        normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1)  # outward for a CCW polygon
-        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-        support = np.einsum("kj,kj->k", normal, self.polygon)  # > 0: the axis is inside
-        facing = d @ normal.T
-        with np.errstate(divide="ignore"):
-            hits = np.where(facing > 1e-12, support / facing, np.inf)
-        return hits.min(axis=-1)
+        return polygon_radius(self.polygon, angle)
 
     def to_cylindrical(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, angle, r) of points (N, 3): metres along the axis, radians, metres from the axis."""
@@ -55,8 +63,11 @@ class SegmentHull:
 
     def surface_point(self, t: np.ndarray, angle: np.ndarray, offset: float = 0.0) -> np.ndarray:
         """The hull surface point at (t, angle), moved ``offset`` metres further out radially."""
-        t, angle = np.asarray(t, dtype=np.float64), np.asarray(angle, dtype=np.float64)
-        r = self.radius(angle) + offset
+        return self.point(t, angle, self.radius(angle) + offset)
+
+    def point(self, t: np.ndarray, angle: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """World points (..., 3) at cylindrical coordinates (t, angle, r): metres, radians, metres."""
+        t, angle, r = (np.asarray(v, dtype=np.float64) for v in (t, angle, r))
         radial = np.cos(angle)[..., None] * self.basis[0] + np.sin(angle)[..., None] * self.basis[1]
         return self.origin + t[..., None] * self.axis + r[..., None] * radial
 
@@ -66,8 +77,38 @@ class SegmentHull:
         return self.surface_point(np.clip(t, 0.0, self.length), angle)
 
 
-def hull_of(name: str, points: np.ndarray, direction: np.ndarray) -> SegmentHull:
-    """The hull of points (N, 3) around the principal axis closest to ``direction`` (oriented along it)."""
+def polygon_radius(polygon: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Distance (m) from the origin to the boundary of a convex CCW ``polygon`` (K, 2) that contains
+    it, in each direction ``angle`` (rad)."""
+    angle = np.asarray(angle, dtype=np.float64)
+    d = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    edge = np.roll(polygon, -1, axis=0) - polygon
+    normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1)  # outward for a CCW polygon
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    support = np.einsum("kj,kj->k", normal, polygon)  # > 0: the origin is inside
+    facing = d @ normal.T
+    with np.errstate(divide="ignore"):
+        hits = np.where(facing > 1e-12, support / facing, np.inf)
+    return hits.min(axis=-1)
+
+
+def _profile(t: np.ndarray, flat: np.ndarray, length: float) -> np.ndarray:
+    """Cross-section radii (see ``SegmentHull.profile``) of points at heights ``t`` (N,) with normal-plane
+    coordinates ``flat`` (N, 2)."""
+    angle = 2 * np.pi * np.arange(PROFILE_ANGLES) / PROFILE_ANGLES
+    core = _CORE * np.column_stack([np.cos(angle[::15]), np.sin(angle[::15])])
+    rows = []
+    for height in np.arange(0.0, length + SLAB, SLAB):
+        near = np.vstack([flat[np.abs(t - height) <= SLAB_REACH], core])
+        rows.append(polygon_radius(near[ConvexHull(near).vertices], angle))
+    return np.array(rows)
+
+
+def hull_of(name: str, points: np.ndarray, direction: np.ndarray, body: np.ndarray | None = None) -> SegmentHull:
+    """The hull of points (N, 3) around the principal axis closest to ``direction`` (oriented along it).
+    The cross-sections of its ``profile`` also enclose the points of ``body`` (M, 3; the whole body's
+    vertices) that lie within the hull and within ``ATTACHED`` of the segment: where a leg joins the
+    pelvis, the leg's cross-section takes in the hip."""
     centre = points.mean(axis=0)
     _, _, components = np.linalg.svd(points - centre, full_matrices=False)
     axis = components[np.argmax(np.abs(components @ direction))]
@@ -78,7 +119,15 @@ def hull_of(name: str, points: np.ndarray, direction: np.ndarray) -> SegmentHull
     t = (points - centre) @ axis
     flat = (points - centre) @ basis.T
     polygon = flat[ConvexHull(flat).vertices]  # scipy orders 2D hull vertices counter-clockwise
-    return SegmentHull(name, centre + t.min() * axis, axis, float(np.ptp(t)), basis, polygon)
+    bottom, length = float(t.min()), float(np.ptp(t))
+    if body is not None:
+        bt, bflat = (body - centre) @ axis, (body - centre) @ basis.T
+        within = (bt >= bottom) & (bt <= bottom + length)
+        within &= np.linalg.norm(bflat, axis=1) <= polygon_radius(polygon, np.arctan2(bflat[:, 1], bflat[:, 0]))
+        near = np.isfinite(cKDTree(points).query(body[within], distance_upper_bound=ATTACHED)[0])
+        t, flat = np.concatenate([t, bt[within][near]]), np.vstack([flat, bflat[within][near]])
+    return SegmentHull(name, centre + bottom * axis, axis, length, basis, polygon,
+                       _profile(t - bottom, flat, length))
 
 
 def segment_points(body: Body) -> dict[str, np.ndarray]:
@@ -116,7 +165,7 @@ def segment_hulls(body: Body) -> dict[str, SegmentHull]:
             shoulder = body.feature_points["leftUpperArm" if name == "leftArm" else "rightUpperArm"]
             direction = shoulder - body.vertices[ids].mean(axis=0)
             direction /= np.linalg.norm(direction)
-        hulls[name] = hull_of(name, body.vertices[ids], direction)
+        hulls[name] = hull_of(name, body.vertices[ids], direction, body.vertices)
     return hulls
 
 

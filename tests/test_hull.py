@@ -6,6 +6,8 @@ import pytest
 from kb.anatomy import FEATURE_POINTS_ON_SEGMENT, HULLS
 from physics.body import body_from_spec, load_body
 from physics.hull import (
+    PROFILE_ANGLES,
+    SLAB,
     hull_of,
     projected_feature_points,
     segment_hulls,
@@ -48,6 +50,27 @@ def test_all_eight_hulls_with_oriented_frames(body, hulls):
     # The neck sits on the torso, the torso on the legs.
     assert hulls["neck"].origin[1] == pytest.approx(hulls["torso"].origin[1] + hulls["torso"].length, abs=0.02)
     assert hulls["torsoAndLegs"].length > hulls["torso"].length + 0.6
+
+
+def test_profile_follows_the_segment_within_the_hull(body, hulls):
+    """Each cross-section encloses the segment's points at its height and lies within the paper's
+    hull; round an ankle it is less than half the hull's width."""
+    angle = 2 * np.pi * np.arange(PROFILE_ANGLES) / PROFILE_ANGLES
+    for name, ids in segment_points(body).items():
+        h = hulls[name]
+        assert h.profile.shape[1] == PROFILE_ANGLES and (len(h.profile) - 1) * SLAB >= h.length - 1e-9, name
+        assert np.all(h.profile <= h.radius(angle) + 1e-6), name
+        t, a, r = h.to_cylindrical(body.vertices[ids])
+        row = np.rint(t / SLAB).astype(int)
+        on = (np.abs(t - row * SLAB) < 1e-3) & (row < len(h.profile))
+        x = np.mod(a[on], 2 * np.pi) / angle[1]
+        j, f = np.floor(x).astype(int), x - np.floor(x)
+        between = (1 - f) * h.profile[row[on], j % PROFILE_ANGLES] + f * h.profile[row[on], (j + 1) % PROFILE_ANGLES]
+        assert np.all(r[on] <= between + 0.005), name  # directions 2 degrees apart: a corner falls between
+    for leg in ("leftLeg", "rightLeg"):
+        h = hulls[leg]
+        ankle = int(0.1 / SLAB)
+        assert h.profile[ankle].mean() < 0.5 * h.radius(angle).mean(), leg
 
 
 def test_every_segment_vertex_is_inside_its_hull(body, hulls):
