@@ -1,13 +1,15 @@
 """Pre-positioning: cloth patterns wrapped around the body segment hulls, from anchors and seams.
 
 An anchored pattern is wrapped onto its anchor's hull: the anchor position lands on the feature
-point moved radially onto that hull, at the point's own height along the axis (also beyond the
-hull's end: a waist-to-hip point lies above the leg hulls), the anchor's up-vector follows the hull
-axis, and the pattern's across-direction (up turned a quarter clockwise) becomes arc length around
-the hull in one fixed sense (increasing hull angle, so that the pattern's +z side faces out). Each
-pattern sits ``clearance + layer * layer_gap`` metres outside the hull. Unanchored patterns follow
-their seams (see ``place_garment``). ``place_outfit`` then keeps each layer outside the ones below
-it. Lengths are in metres.
+point moved radially onto that hull's ring, at the point's own height along the axis (also beyond
+the hull's end: a waist-to-hip point lies above the leg hulls), the anchor's up-vector follows the
+hull axis, and the pattern's across-direction (up turned a quarter clockwise) becomes arc length
+round the ring in one fixed sense (increasing hull angle, so that the pattern's +z side faces out).
+Each pattern sits ``clearance + layer * layer_gap`` metres outside its ring. Unanchored patterns
+follow their seams (see ``place_garment``). The rings are first the paper's hulls; once every
+pattern has its hull, the garment is wrapped again, on rings fitted to its girth round the legs
+(``physics.rings``). ``place_outfit`` then keeps each layer outside the ones below it. Lengths are
+in metres.
 """
 
 from __future__ import annotations
@@ -23,10 +25,8 @@ from kb.pattern import GarmentFile, Panel, euler_xyz
 from physics.body import Body
 from physics.hull import SegmentHull
 from physics.meshing import GarmentMesh, mesh_garment
+from physics.rings import Rings, girths
 from physics.sdf import SDF
-
-ARC_SAMPLES = 720
-"""Angles sampled around a hull to measure arc length."""
 
 PUSH_ITERATIONS = 10
 """Steps along the SDF gradient that move vertices out of the body (or over a lower layer)."""
@@ -53,9 +53,9 @@ class PlacedGarment:
 
 @dataclass(frozen=True)
 class _Wrap:
-    """How a pattern lies on a hull: panel point ``origin`` (2D) goes to hull coordinates
-    (``t``, arc length ``s``); ``up`` (2D unit) follows the axis; ``sense`` +1 maps the across
-    direction to increasing angle, -1 to decreasing."""
+    """How a pattern lies on a hull's rings: panel point ``origin`` (2D) goes to height ``t`` and the
+    share ``phase`` of the ring's girth from the front; ``up`` (2D unit) follows the axis; ``sense``
+    +1 maps the across direction to increasing angle, -1 to decreasing."""
 
     hull: SegmentHull
     offset: float
@@ -63,41 +63,17 @@ class _Wrap:
     up: np.ndarray
     sense: float
     t: float
-    s: float
+    phase: float
 
+    def across(self) -> np.ndarray:
+        return np.array([self.up[1], -self.up[0]])
 
-class _Arcs:
-    """Arc length around each hull at each offset: angle <-> arc length, cached."""
-
-    def __init__(self) -> None:
-        self._tables: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]] = {}
-
-    def table(self, hull: SegmentHull, offset: float) -> tuple[np.ndarray, np.ndarray]:
-        """(angles from -pi to pi, arc length from angle -pi to each), metres."""
-        key = (hull.name, offset)
-        if key not in self._tables:
-            angle = np.linspace(-np.pi, np.pi, ARC_SAMPLES + 1)
-            r = hull.radius(angle) + offset
-            xy = r[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
-            s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
-            self._tables[key] = (angle, s)
-        return self._tables[key]
-
-    def arc(self, hull: SegmentHull, offset: float, angle: np.ndarray) -> np.ndarray:
-        grid, s = self.table(hull, offset)
-        return np.interp(angle, grid, s)
-
-    def angle(self, hull: SegmentHull, offset: float, arc: np.ndarray) -> np.ndarray:
-        grid, s = self.table(hull, offset)
-        return np.interp(np.mod(arc, s[-1]), s, grid)
-
-    def points(self, w: _Wrap, uv: np.ndarray) -> np.ndarray:
-        """World points (N, 3) of panel points ``uv`` (N, 2) wrapped by ``w``."""
-        rel = uv - w.origin
-        across = np.array([w.up[1], -w.up[0]])
-        t = w.t + rel @ w.up
-        angle = self.angle(w.hull, w.offset, w.s + w.sense * (rel @ across))
-        return w.hull.surface_point(t, angle, w.offset)
+    def points(self, rings: Rings, uv: np.ndarray) -> np.ndarray:
+        """World points (N, 3) of panel points ``uv`` (N, 2)."""
+        rel = uv - self.origin
+        t = self.t + rel @ self.up
+        arc = self.phase * rings.length(self.hull, self.offset, t) + self.sense * (rel @ self.across())
+        return rings.points(self.hull, self.offset, t, arc)
 
 
 def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
@@ -118,7 +94,8 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
     hulls its partners lie on, so a back goes opposite its front and a sleeve half next to its
     partner; a pattern whose extent along the axis would lie mostly beyond those hulls' ends (a
     collar above the torso) takes the best of the other hulls it mostly lies within (the neck),
-    else the best of all.
+    else the best of all. All this is done on the paper's hulls, then once more, each pattern on the
+    hull it got, on rings fitted to the garment's girth round the legs (``physics.rings``).
 
     Finally every vertex closer to the body than ``clearance / 2`` (by the body's SDF; ``sdf`` is
     built with 1 cm spacing when not given) is pushed out along the SDF gradient, so that no pattern
@@ -127,27 +104,47 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
     layers = layers or {}
     mesh = mesh_garment(gf, edge_length)
     sdf = sdf or SDF.from_mesh(body.mesh, 0.01)
-    arcs = _Arcs()
     offset = {p: clearance + layers.get(p, 0) * layer_gap for p in gf.panels}
+    wraps, _ = _wrap(gf, mesh, body, hulls, offset, Rings())
+    rings = Rings(girths(_outlines(gf, wraps), hulls))
+    wraps, positions = _wrap(gf, mesh, body, hulls, offset, rings, {n: w.hull.name for n, w in wraps.items()})
+    push_out(positions, sdf, clearance / 2)
+    return PlacedGarment(mesh, positions, {n: w.hull.name for n, w in wraps.items()},
+                         {n: layers.get(n, 0) for n in gf.panels})
+
+
+def _wrap(gf: GarmentFile, mesh: GarmentMesh, body: Body, hulls: dict[str, SegmentHull],
+          offset: dict[str, float], rings: Rings,
+          on: dict[str, str] | None = None) -> tuple[dict[str, _Wrap], np.ndarray]:
+    """Every pattern's wrap on ``rings`` (anchored ones first, then by seams; a pattern that ``on``
+    names a hull for is fitted on that hull only), and the mesh's world positions (n, 3)."""
     wraps: dict[str, _Wrap] = {}
     for name, panel in gf.panels.items():
         if panel.anchor is not None:
-            wraps[name] = _anchored(gf, panel, body, hulls, offset[name], arcs)
+            wraps[name] = _anchored(gf, panel, body, hulls, offset[name], rings)
     if not wraps:
         raise InputError(f"{gf.path}: no pattern has an anchor, so the garment cannot be pre-positioned")
     positions = np.zeros((len(mesh.vertices2d), 3))
     for name in wraps:
-        positions[_ids(mesh, name)] = arcs.points(wraps[name], mesh.panels[name].vertices2d)
+        positions[_ids(mesh, name)] = wraps[name].points(rings, mesh.panels[name].vertices2d)
     while len(wraps) < len(gf.panels):
         name, pairs = _next_pattern(mesh, wraps, gf)
         own = pairs[:, 0] - mesh.offsets[name]
         partner_hulls = {wraps[p].hull.name for p in mesh.panel_of_vertex[pairs[:, 1]]}
+        candidates = {on[name]: hulls[on[name]]} if on else hulls
         wraps[name] = _fit(gf.panels[name], mesh.panels[name].vertices2d[own], positions[pairs[:, 1]],
-                           hulls, partner_hulls, offset[name], arcs)
-        positions[_ids(mesh, name)] = arcs.points(wraps[name], mesh.panels[name].vertices2d)
-    push_out(positions, sdf, clearance / 2)
-    return PlacedGarment(mesh, positions, {n: w.hull.name for n, w in wraps.items()},
-                         {n: layers.get(n, 0) for n in gf.panels})
+                           candidates, partner_hulls, offset[name], rings)
+        positions[_ids(mesh, name)] = wraps[name].points(rings, mesh.panels[name].vertices2d)
+    return wraps, positions
+
+
+def _outlines(gf: GarmentFile, wraps: dict[str, _Wrap]) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
+    """Per hull, each wrapped pattern's outline as (heights along the axis, positions across), metres."""
+    found: dict[str, list] = {}
+    for name, w in wraps.items():
+        rel = gf.panels[name].outline() - w.origin
+        found.setdefault(w.hull.name, []).append((w.t + rel @ w.up, rel @ w.across()))
+    return found
 
 
 def place_outfit(garments: dict[str, GarmentFile], body: Body, hulls: dict[str, SegmentHull],
@@ -214,7 +211,7 @@ def _ids(mesh: GarmentMesh, panel: str) -> slice:
 
 
 def _anchored(gf: GarmentFile, panel: Panel, body: Body, hulls: dict[str, SegmentHull], offset: float,
-              arcs: _Arcs) -> _Wrap:
+              rings: Rings) -> _Wrap:
     a = panel.anchor
     where = f"{gf.path}: pattern {panel.name!r}: anchor"
     if a.segment not in hulls:
@@ -226,8 +223,9 @@ def _anchored(gf: GarmentFile, panel: Panel, body: Body, hulls: dict[str, Segmen
         raise InputError(f"{where} has a zero up-vector")
     hull = hulls[a.segment]
     t, angle, _ = hull.to_cylindrical(body.feature_points[a.feature_point][None])  # not clamped to the hull
+    phase = rings.arc(hull, offset, t, angle) / rings.length(hull, offset, t)
     return _Wrap(hull, offset, np.asarray(a.position, dtype=np.float64), up / np.linalg.norm(up), 1.0,
-                 float(t[0]), float(arcs.arc(hull, offset, angle)[0]))
+                 float(t[0]), float(phase[0]))
 
 
 def _next_pattern(mesh: GarmentMesh, wraps: dict[str, _Wrap], gf: GarmentFile) -> tuple[str, np.ndarray]:
@@ -250,7 +248,7 @@ def _next_pattern(mesh: GarmentMesh, wraps: dict[str, _Wrap], gf: GarmentFile) -
 
 
 def _fit(panel: Panel, uv: np.ndarray, partners: np.ndarray, hulls: dict[str, SegmentHull],
-         partner_hulls: set[str], offset: float, arcs: _Arcs) -> _Wrap:
+         partner_hulls: set[str], offset: float, rings: Rings) -> _Wrap:
     """The wrap of ``panel`` that brings its seam points ``uv`` (k, 2) closest to ``partners``
     (k, 3), preferring ``partner_hulls`` (see ``place_garment``)."""
     rotation = euler_xyz(panel.rotation)
@@ -262,15 +260,14 @@ def _fit(panel: Panel, uv: np.ndarray, partners: np.ndarray, hulls: dict[str, Se
         sense = outer_sense(panel, hull)
         across = np.array([up[1], -up[0]])
         t, angle, _ = hull.to_cylindrical(partners)
-        length = arcs.table(hull, offset)[1][-1]
-        phase = 2 * np.pi * (arcs.arc(hull, offset, angle) - sense * (uv @ across)) / length
-        arc = np.angle(np.exp(1j * phase).mean()) * length / (2 * np.pi)
-        wrap = _Wrap(hull, offset, np.zeros(2), up, sense, float(np.mean(t - uv @ up)), float(arc))
+        phase = (rings.arc(hull, offset, t, angle) - sense * (uv @ across)) / rings.length(hull, offset, t)
+        wrap = _Wrap(hull, offset, np.zeros(2), up, sense, float(np.mean(t - uv @ up)),
+                     float(np.angle(np.exp(2j * np.pi * phase).mean()) / (2 * np.pi)))
         along = wrap.t + outline @ up
         overlap = min(along.max(), hull.length) - max(along.min(), 0.0)
         within = overlap >= 0.5 * np.ptp(along)
         beyond = np.maximum(0.0, np.maximum(-along, along - hull.length))
-        error = float(np.median(np.sum((arcs.points(wrap, uv) - partners) ** 2, axis=1))
+        error = float(np.median(np.sum((wrap.points(rings, uv) - partners) ** 2, axis=1))
                       + np.mean(beyond ** 2))
         fits.append((not (within and hull.name in partner_hulls), not within, error, wrap))
     return min(fits, key=lambda f: f[:3])[3]

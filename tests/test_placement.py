@@ -16,6 +16,7 @@ from kb.outfit import load_outfit_file
 from physics.anchors import derive_anchors
 from physics.body import load_body
 from physics.hull import segment_hulls
+from physics.intersections import cloth_intersections
 from physics.lying_on import garmentcode_lying_on
 from physics.mannequin import mannequin
 from physics.placement import place_garment, place_outfit
@@ -52,6 +53,20 @@ def test_library_garments_on_every_size_stay_outside_the_body(bodies, size):
         for panel in gf.panels.values():
             if panel.anchor is not None:
                 assert placed.hull[panel.name] == panel.anchor.segment
+
+
+@pytest.mark.parametrize("size", ["S", "M", "XL"])
+def test_trouser_hems_wrap_close_round_the_ankles(bodies, size):
+    """The rings follow the legs' cross-sections: the hems lie within 7 cm of the ankles, where the
+    paper's hull (as wide as the hips' top of the leg) leaves them 10-11 cm away; the skirt, looser
+    than the body, keeps its panels apart."""
+    _, _, sdf = bodies[size]
+    trousers = _place(load_garment_file(library_garments()["trousers"]), bodies, size)
+    hem = trousers.positions[trousers.positions[:, 1] < 0.15]
+    assert len(hem) > 20 and sdf.distance(hem).max() < 0.07
+    skirt = _place(load_garment_file(library_garments()["skirt"]), bodies, size)
+    panels = np.unique(skirt.mesh.panel_of_vertex, return_inverse=True)[1]
+    assert cloth_intersections(skirt.positions, skirt.mesh.faces, panels) == 0
 
 
 def test_anchor_lands_on_the_projected_feature_point(bodies):

@@ -85,11 +85,10 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
-_PIERCED = ("a trouser leg's inseam closes across the left ankle: the leg hull is as wide as the thigh, so at the hem "
-            "the pre-positioned panels leave about half the ring open and the seam's straight pull runs through the "
-            "ankle; the body keeps the vertices out while the ankle stays through stretched triangles")
-PIERCED = {"fig5": _PIERCED, "fig6": _PIERCED}
-"""Scenarios with cloth edges through the body (9 and 7 in the last run), and why."""
+PIERCED = {"fig6": "in some runs the pullover's right cuff is pulled through the wrist (6 edges, 2 of 5 runs), with "
+                   "the crossings that the KNOWN entry for fig6 describes; the trousers, wrapped on the legs' rings, "
+                   "stay clear"}
+"""Scenarios that may end with cloth edges through the body, and why."""
 
 
 @pytest.mark.parametrize("name", scenarios(PIERCED, [n for n in SCENARIOS if n != "sleeves"]))
