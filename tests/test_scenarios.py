@@ -85,7 +85,7 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
-PIERCED = {"fig6": "in some runs the pullover's right cuff is pulled through the wrist (6 edges, 2 of 5 runs), with "
+PIERCED = {"fig6": "in some runs the pullover's right cuff is pulled through the wrist (6 edges; 3 of 6 runs), with "
                    "the crossings that the KNOWN entry for fig6 describes; the trousers, wrapped on the legs' rings, "
                    "stay clear"}
 """Scenarios that may end with cloth edges through the body, and why."""
