@@ -105,9 +105,10 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
     mesh = mesh_garment(gf, edge_length)
     sdf = sdf or SDF.from_mesh(body.mesh, 0.01)
     offset = {p: clearance + layers.get(p, 0) * layer_gap for p in gf.panels}
-    wraps, _ = _wrap(gf, mesh, body, hulls, offset, Rings())
-    rings = Rings(girths(_outlines(gf, wraps), hulls))
-    wraps, positions = _wrap(gf, mesh, body, hulls, offset, rings, {n: w.hull.name for n, w in wraps.items()})
+    wraps, positions = _wrap(gf, mesh, body, hulls, offset, Rings())
+    fitted = girths(_outlines(gf, wraps), hulls)
+    if fitted:  # some pattern lies on a leg
+        wraps, positions = _wrap(gf, mesh, body, hulls, offset, Rings(fitted), {n: w.hull.name for n, w in wraps.items()})
     push_out(positions, sdf, clearance / 2)
     return PlacedGarment(mesh, positions, {n: w.hull.name for n, w in wraps.items()},
                          {n: layers.get(n, 0) for n in gf.panels})
