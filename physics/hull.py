@@ -49,7 +49,8 @@ class SegmentHull:
     polygon: np.ndarray
     profile: np.ndarray
     """(T, PROFILE_ANGLES) radii (m) of the cross-sections at t = 0, SLAB, 2 SLAB, ... in the directions
-    ``2 pi j / PROFILE_ANGLES``; each is within the hull's ``radius``."""
+    ``2 pi j / PROFILE_ANGLES``; each is within the hull's ``radius``. Every hull has one, as a property of its
+    segment; pre-positioning fits rings to the legs' only (``physics.rings.LEGS``)."""
 
     def radius(self, angle: np.ndarray) -> np.ndarray:
         """Distance (m) from the axis to the hull boundary in each direction ``angle`` (rad)."""
