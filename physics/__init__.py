@@ -12,6 +12,7 @@ __all__, __getattr__ = lazy_api(__name__, {
     "lying_on": "physics.lying_on", "garmentcode_lying_on": "physics.lying_on",
     "place_garment": "physics.placement", "place_outfit": "physics.placement",
     "PlacedGarment": "physics.placement", "derive_anchors": "physics.anchors",
+    "Tight": "physics.ease", "tight_layers": "physics.ease",
     "Grade": "physics.grading", "grade_factors": "physics.grading", "grade_garment": "physics.grading",
     "render_views": "physics.render", "contact_sheet": "physics.render",
     "ClothModel": "physics.cloth", "ClothState": "physics.cloth", "ClothSolver": "physics.cloth",

@@ -25,7 +25,7 @@ from kb.pattern import GarmentFile, Panel, euler_xyz
 from physics.body import Body
 from physics.hull import SegmentHull
 from physics.meshing import GarmentMesh, mesh_garment
-from physics.rings import Rings, girths
+from physics.rings import Rings, girth, girths
 from physics.sdf import SDF
 
 PUSH_ITERATIONS = 10
@@ -38,12 +38,14 @@ NEIGHBOURS = 8
 @dataclass
 class PlacedGarment:
     """A pre-positioned garment: its mesh, world ``positions`` (n, 3, metres) of the mesh vertices,
-    and per panel the ``hull`` it was wrapped on and its ``layer``."""
+    per panel the ``hull`` it was wrapped on and its ``layer``, and per hull its patterns lie on the
+    garment's ``girth`` round it at each of the hull's profile heights (m, ``physics.rings.girth``)."""
 
     mesh: GarmentMesh
     positions: np.ndarray
     hull: dict[str, str]
     layer: dict[str, int]
+    girth: dict[str, np.ndarray]
 
     def panel_positions(self, panel: str) -> np.ndarray:
         """World positions (metres) of one panel's mesh vertices."""
@@ -111,7 +113,8 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
         wraps, positions = _wrap(gf, mesh, body, hulls, offset, Rings(fitted), {n: w.hull.name for n, w in wraps.items()})
     push_out(positions, sdf, clearance / 2)
     return PlacedGarment(mesh, positions, {n: w.hull.name for n, w in wraps.items()},
-                         {n: layers.get(n, 0) for n in gf.panels})
+                         {n: layers.get(n, 0) for n in gf.panels},
+                         {h: girth(outlines, hulls[h]) for h, outlines in _outlines(gf, wraps).items()})
 
 
 def _wrap(gf: GarmentFile, mesh: GarmentMesh, body: Body, hulls: dict[str, SegmentHull],

@@ -51,7 +51,7 @@ class Rings:
             r = cylinder
             if hull.name in self.girths:
                 section = np.concatenate([hull.profile, hull.profile[:, :1]], axis=1)
-                tight, loose = _arcs(section + offset)[:, -1], _arcs(cylinder + offset)[:, -1]
+                tight, loose = section_girth(hull, offset), _arcs(cylinder + offset)[:, -1]
                 grow = np.clip((SLACK * self.girths[hull.name] - tight) / np.maximum(loose - tight, 1e-9), 0.0, 1.0)
                 r = section + grow[:, None] * (cylinder - section)
             r = np.vstack([r, cylinder[:1]]) + offset
@@ -90,17 +90,30 @@ class Rings:
         return hull.point(t, x * GRID[1], _at(r, x))
 
 
-def girths(widths: dict[str, list[tuple[float, np.ndarray, np.ndarray]]], hulls: dict[str, SegmentHull]) -> dict[str, np.ndarray]:
-    """The garment's width round each of the ``LEGS`` at each profile height (m): the sum over the
-    patterns on it of each outline's width across at that height, and beyond the patterns' ends the
-    width at the nearest height they reach. ``widths[hull]`` lists, per pattern, its outline
-    as (heights along the axis, positions across), both (K,) round the closed outline."""
+def section_girth(hull: SegmentHull, offset: float = 0.0) -> np.ndarray:
+    """The girth (m) of each of the hull's cross-sections (``SegmentHull.profile``), ``offset`` further out."""
+    return _arcs(np.concatenate([hull.profile, hull.profile[:, :1]], axis=1) + offset)[:, -1]
+
+
+def girth(outlines: list[tuple[np.ndarray, np.ndarray]], hull: SegmentHull) -> np.ndarray:
+    """A garment's width round ``hull`` at each of its profile heights (m; 0 where no pattern reaches):
+    the sum over its patterns on the hull of each outline's width across at that height. ``outlines``
+    lists, per pattern, its outline as (heights along the axis, positions across), both (K,) round the
+    closed outline."""
+    heights = SLAB * np.arange(len(hull.profile))
+    return sum((_width(t, a, heights) for t, a in outlines), np.zeros(len(heights)))
+
+
+def girths(widths: dict[str, list[tuple[np.ndarray, np.ndarray]]],
+           hulls: dict[str, SegmentHull]) -> dict[str, np.ndarray]:
+    """The garment's ``girth`` round each of the ``LEGS`` that ``widths`` (hull name -> outlines) has
+    patterns on, and beyond the patterns' ends the width at the nearest height they reach."""
     found = {}
     for name, outlines in ((n, o) for n, o in widths.items() if n in LEGS):
-        heights = SLAB * np.arange(len(hulls[name].profile))
-        width = sum(_width(t, a, heights) for t, a in outlines)
+        width = girth(outlines, hulls[name])
         reached = np.flatnonzero(width > 0)
         if len(reached):  # beyond the patterns' ends, their width at the nearest height they reach
+            heights = SLAB * np.arange(len(width))
             found[name] = np.interp(heights, heights[reached], width[reached])
     return found
 

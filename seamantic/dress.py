@@ -26,6 +26,7 @@ from kb.pattern import GarmentFile
 from physics.body import Body, body_from_spec
 from physics.cloth import ClothModel, ClothSolver, ClothState, init
 from physics.cloth import material as cloth_material
+from physics.ease import Tight, tight_layers
 from physics.export import PALETTE, export_garments
 from physics.grading import grade_factors, grade_garment
 from physics.hull import SegmentHull, segment_hulls
@@ -57,7 +58,9 @@ class DressResult:
     body, and the values of the extra metrics in ``extra``), the ``frames`` (one dict per recorded
     step), the final ``positions`` (n, 3, metres) and ``layers`` per garment, the ``grade`` factors
     the patterns were scaled by (``length``, and ``girth`` per ``garment/pattern``; None when not
-    graded), the step the outfit's order ``switched_at`` (None: it did not), and the files written."""
+    graded), the step the outfit's order ``switched_at`` (None: it did not), the places where a
+    garment had too little girth over the one under it for the cloth's thickness (``tight``, see
+    ``physics.ease``; found at the pre-positioning), and the files written."""
 
     outfit: str
     body: str
@@ -75,6 +78,7 @@ class DressResult:
     layers: dict[str, np.ndarray]
     grade: dict | None = None
     switched_at: int | None = None
+    tight: list[Tight] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
 
     def summary(self) -> dict:
@@ -82,7 +86,7 @@ class DressResult:
         keys = ("outfit", "body", "steps", "stopped_by", "seconds", "wall_s", "penetrating_vertices_pct",
                 "seam_gap_p95_mm", "nan", "edges_through_body", "grade", "switched_at")
         return {**{k: getattr(self, k) for k in keys}, **self.extra,
-                "files": [str(p) for p in self.files]}
+                "tight_layers": [str(t) for t in self.tight], "files": [str(p) for p in self.files]}
 
 
 def layering_metrics(model: ClothModel, positions: np.ndarray) -> dict[str, float]:
@@ -264,7 +268,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         {k: v for k, v in final.items() if k not in _BASE}, frames,
         {name: x[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
         {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
-        graded, switched_at)
+        graded, switched_at, tight_layers(placed, hulls, model.thickness))
     if out is not None:
         result.files = _write(Path(out), result, model, x, cloth.names, person)
     return result

@@ -87,6 +87,19 @@ def test_fig6_collar_is_layered_over_the_pullover():
     assert layers == {"shirt": [0, 3], "trousers": [1], "pullover": [2]}
 
 
+def test_command_warns_where_a_layer_is_too_tight_over_the_one_under_it(tmp_path, capsys):
+    """At 6 cm the cloth is 22.5 mm thick, so layers round a segment need 14 cm of girth between them:
+    the pullover has less over the shirt round the torso and the arms (``physics.ease``)."""
+    assert main(["dress", "fig6", "--edge-length", "0.06", "--max-steps", "1", "--no-semantic", "--json",
+                 "--out", str(tmp_path / "fig6")]) == 0
+    captured = capsys.readouterr()
+    tight = json.loads(captured.out)["tight_layers"]
+    assert sorted(t.split(":")[0] for t in tight) == [f"pullover over shirt round {h}"
+                                                     for h in ("leftArm", "rightArm", "torso")]
+    assert all("layers 22.5 mm apart need 14.1 cm" in t for t in tight)
+    assert [line.removeprefix("warning: ") for line in captured.err.splitlines() if line.startswith("warning:")] == tight
+
+
 def test_edge_contacts_reach_the_cloth_contacts(capsys):
     with pytest.raises(InputError, match="unknown edge contacts 'some'"):
         dress("fig4", edge_length=0.06, max_steps=1, edge_contacts="some")

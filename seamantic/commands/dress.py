@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from physics.materials import MATERIALS
@@ -44,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
                    max_steps=args.max_steps, semantic=args.semantic, arch=args.arch,
                    grade=args.grade, edge_contacts=args.edge_contacts, switch_at=args.switch_at)
     summary = result.summary()
+    for tight in result.tight:
+        print(f"warning: {tight}", file=sys.stderr)
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
