@@ -1,7 +1,8 @@
 """Semantic ablation: every scenario dressed with and without the semantic layering pass.
 
 The two runs are otherwise the same (``seamantic.scenarios.run_scenarios``). Prints, per scenario,
-the final layer violation (%), cloth intersections and penetrating vertices (%) with the pass,
+the final layer violation (%), cloth intersections, penetrating vertices (%) and cloth edges through the
+body with the pass,
 without it, and their ratio; for Fig. 8 also the steps after the order switch until the layer
 violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
 Prints the wall time and peak RSS.
@@ -24,7 +25,7 @@ from seamantic.scenarios import (
     run_scenarios,
 )
 
-METRICS = ("layer_violation_pct", "cloth_intersections", "penetrating_vertices_pct")
+METRICS = ("layer_violation_pct", "cloth_intersections", "penetrating_vertices_pct", "edges_through_body")
 TARGET_PCT = 0.5
 
 
