@@ -1,10 +1,9 @@
 """Semantic ablation: every scenario dressed with and without the semantic layering pass.
 
 The two runs are otherwise the same (``seamantic.scenarios.run_scenarios``). Prints, per scenario,
-the final layer violation (%), cloth intersections, penetrating vertices (%) and cloth edges through the
-body with the pass,
-without it, and their ratio; for Fig. 8 also the steps after the order switch until the layer
-violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
+the final layer violation (%), cloth intersections, penetrating vertices (%) and cloth edges through
+the body with the pass, without it, and their ratio; for Fig. 8 also the steps after the order switch
+until the layer violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
 Prints the wall time and peak RSS.
 
     python benchmarks/semantic_ablation.py [--out DIR] [--edge-length 0.03] [--max-steps 90] [--self-collision]
