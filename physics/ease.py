@@ -60,8 +60,8 @@ def tight_layers(placed: dict[str, PlacedGarment], hulls: dict[str, SegmentHull]
             if under is None or _layers(placed[outer], hull).min() <= _layers(placed[inner], hull).max():
                 continue
             section, top = section_girth(hulls[hull]), min(_top(around), _top(under))
-            heights = np.arange(len(section))
-            ease = np.where((around >= section) & (under >= section) & (heights <= top), around - under, np.inf)
+            rows = np.arange(len(section))
+            ease = np.where((around >= section) & (under >= section) & (rows <= top), around - under, np.inf)
             k = int(np.argmin(ease))
             if ease[k] < needed:
                 found.append(Tight(outer, inner, hull, k * SLAB, float(ease[k]), needed))
