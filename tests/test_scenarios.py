@@ -61,8 +61,8 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
-    "fig6": "most runs end clean, but one in seven (the latest ablation's) kept 38-60 crossing pairs from step 21 "
-            "on: runs differ by the solver's float atomics",
+    "fig6": "the shirt may cross the trousers' waistband where it is tucked in (2 pairs at the front in the "
+            "latest ablation's 90-step run; 6 other runs since the pullover's cuffs were widened ended clean)",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
             "each within 3-9 steps); a run may end on one",
 }
@@ -85,10 +85,9 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
-PIERCED = {"fig6": "in some runs the pullover's right cuff is pulled through the wrist (6 edges; 3 of 6 runs), with "
-                   "the crossings that the KNOWN entry for fig6 describes; the trousers, wrapped on the legs' rings, "
-                   "stay clear"}
-"""Scenarios that may end with cloth edges through the body, and why."""
+PIERCED: dict[str, str] = {}
+"""Scenarios that may end with cloth edges through the body, and why (none since the pullover's cuffs
+were widened: its right cuff had been pulled through the wrist in 5 of 8 runs)."""
 
 
 @pytest.mark.parametrize("name", scenarios(PIERCED, [n for n in SCENARIOS if n != "sleeves"]))
@@ -118,8 +117,6 @@ def test_fig5_follows_the_reversed_order(dressed):
 
 
 @shapes
-@pytest.mark.xfail(reason="in runs where Fig. 6's layering goes wrong (the KNOWN entry), the collar may end under the "
-                          "pullover at 1-3 vertices (2 of 7 runs since the rings)", strict=False)
 def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
     """The pullover lies over the shirt and the trousers; the collar, stated over everything, rises from
     the shirt's neckline above the pullover's lower one and is nowhere under the pullover."""
