@@ -23,11 +23,11 @@ def _body(shared_data, pose: str, kind: str):
     return _BODIES[pose, kind]
 
 
-def _sample(shared_data, design, kind="mesh"):
+def _sample(shared_data, design):
     folder = shared_data / "garmentcode-samples" / design
     labels = yaml.safe_load((folder / "labels.yaml").read_text())
     gf = load_garment_file(folder / f"{design}_specification.json")
-    return labels, garmentcode_lying_on(gf, _body(shared_data, labels["body"], kind), EDGE)
+    return labels, garmentcode_lying_on(gf, _body(shared_data, labels["body"], "mesh"), EDGE)
 
 
 def garment_class(hulls) -> str:
@@ -97,20 +97,20 @@ def test_shared_files(shared_data, kind):
             assert h["left_hood"] == h["right_hood"] == "torso"  # a hood is not a collar
 
 
-@pytest.mark.parametrize("kind", ["mesh", "mannequin"])
-def test_samples_hull_profiles(shared_data, kind):
+def test_samples_hull_profiles(shared_data):
     """All 200 labelled designs: the hull profile's class (test helper) matches ``expected_class``
-    for at least 98 % of them, on the real mean body and on the mannequin."""
+    for at least 98 % of them, on the real mean body. (On the mannequin, ``tests/test_pipeline.py``
+    checks the same designs through HermiT.)"""
     designs = sorted(p.name for p in (shared_data / "garmentcode-samples").iterdir() if p.is_dir())
     confusion, misses = Counter(), []
     for design in designs:
-        labels, hulls = _sample(shared_data, design, kind)
+        labels, hulls = _sample(shared_data, design)
         got = garment_class(hulls.values())
         confusion[labels["expected_class"], got] += 1
         if got != labels["expected_class"]:
             misses.append(f"{design}: {labels['expected_class']} -> {got}")
     right = sum(n for (want, got), n in confusion.items() if want == got)
-    print(f"\n{kind}: {right}/{len(designs)}")
+    print(f"\nmean body: {right}/{len(designs)}")
     for (want, got), n in sorted(confusion.items()):
         print(f"  {want:>13} -> {got:<13} {n}")
     print("\n".join(misses))

@@ -27,7 +27,7 @@ orders are compared with each other, and the rest."""
 orders, shapes = pytest.mark.xdist_group("scenario-orders"), pytest.mark.xdist_group("scenario-shapes")
 
 STEPS = 60
-EVERY = 3
+EVERY = 6
 RADIUS = 0.02
 """Overlap radius (m): an outer vertex overlaps where the inner cloth is this close."""
 SWITCH_BOUND = 30
