@@ -24,7 +24,10 @@ from seamantic.pipeline import import_with_geometry, infer
 HELP = ("build, validate, classify and order the bundled library, dress the paper's scenarios; "
         "write the results and a contact sheet under --out")
 DEMO_STEPS = 40
-"""Drape steps per scenario in the demo (coarse, to finish in about a minute on 2 cores)."""
+"""Drape steps per scenario in the demo (coarse, to finish in about two minutes on 2 cores)."""
+DEMO_EVERY = 5
+"""Steps between the frames the demo's drapes record (each frame's layering metrics cost about a
+quarter of a second at 3 cm; the last step is always recorded)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -81,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     if args.steps > 0:
         from seamantic.scenarios import contact_sheet_png, run_scenarios  # Taichi: only when draping
 
-        results = run_scenarios(out / "scenarios", max_steps=args.steps)
+        results = run_scenarios(out / "scenarios", max_steps=args.steps, metrics_every=DEMO_EVERY)
         for name, r in results.items():
             print(f"dress     {name:<8} {r.steps} steps ({r.stopped_by}), layer violation "
                   f"{r.extra['layer_violation_pct']:.2f} %, cloth intersections "
