@@ -108,13 +108,14 @@ def place_garment(gf: GarmentFile, body: Body, hulls: dict[str, SegmentHull],
     sdf = sdf or SDF.from_mesh(body.mesh, 0.01)
     offset = {p: clearance + layers.get(p, 0) * layer_gap for p in gf.panels}
     wraps, positions = _wrap(gf, mesh, body, hulls, offset, Rings())
-    fitted = girths(_outlines(gf, wraps), hulls)
+    around = _girth_per_hull(gf, wraps, hulls)
+    fitted = girths(around)
     if fitted:  # some pattern lies on a leg
         wraps, positions = _wrap(gf, mesh, body, hulls, offset, Rings(fitted), {n: w.hull.name for n, w in wraps.items()})
+        around = _girth_per_hull(gf, wraps, hulls)
     push_out(positions, sdf, clearance / 2)
     return PlacedGarment(mesh, positions, {n: w.hull.name for n, w in wraps.items()},
-                         {n: layers.get(n, 0) for n in gf.panels},
-                         {h: girth(outlines, hulls[h]) for h, outlines in _outlines(gf, wraps).items()})
+                         {n: layers.get(n, 0) for n in gf.panels}, around)
 
 
 def _wrap(gf: GarmentFile, mesh: GarmentMesh, body: Body, hulls: dict[str, SegmentHull],
@@ -142,13 +143,14 @@ def _wrap(gf: GarmentFile, mesh: GarmentMesh, body: Body, hulls: dict[str, Segme
     return wraps, positions
 
 
-def _outlines(gf: GarmentFile, wraps: dict[str, _Wrap]) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
-    """Per hull, each wrapped pattern's outline as (heights along the axis, positions across), metres."""
-    found: dict[str, list] = {}
+def _girth_per_hull(gf: GarmentFile, wraps: dict[str, _Wrap], hulls: dict[str, SegmentHull]) -> dict[str, np.ndarray]:
+    """Per hull, the garment's girth round it (``physics.rings.girth``) from its wrapped patterns' outlines
+    as (heights along the axis, positions across), metres."""
+    outlines: dict[str, list] = {}
     for name, w in wraps.items():
         rel = gf.panels[name].outline() - w.origin
-        found.setdefault(w.hull.name, []).append((w.t + rel @ w.up, rel @ w.across()))
-    return found
+        outlines.setdefault(w.hull.name, []).append((w.t + rel @ w.up, rel @ w.across()))
+    return {h: girth(o, hulls[h]) for h, o in outlines.items()}
 
 
 def place_outfit(garments: dict[str, GarmentFile], body: Body, hulls: dict[str, SegmentHull],

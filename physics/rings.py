@@ -104,13 +104,11 @@ def girth(outlines: list[tuple[np.ndarray, np.ndarray]], hull: SegmentHull) -> n
     return sum((_width(t, a, heights) for t, a in outlines), np.zeros(len(heights)))
 
 
-def girths(widths: dict[str, list[tuple[np.ndarray, np.ndarray]]],
-           hulls: dict[str, SegmentHull]) -> dict[str, np.ndarray]:
-    """The garment's ``girth`` round each of the ``LEGS`` that ``widths`` (hull name -> outlines) has
-    patterns on, and beyond the patterns' ends the width at the nearest height they reach."""
+def girths(around: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The garment's ``girth`` round each of the ``LEGS`` that ``around`` (hull name -> girth) holds,
+    and beyond the patterns' ends the width at the nearest height they reach."""
     found = {}
-    for name, outlines in ((n, o) for n, o in widths.items() if n in LEGS):
-        width = girth(outlines, hulls[name])
+    for name, width in ((n, w) for n, w in around.items() if n in LEGS):
         reached = np.flatnonzero(width > 0)
         if len(reached):  # beyond the patterns' ends, their width at the nearest height they reach
             heights = SLAB * np.arange(len(width))
