@@ -54,10 +54,10 @@ import taichi as ti
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, ORIGIN, body_distance
-from physics.cloth.collision import SpatialHash, closest_on_triangle, layer_bit, layers_apart
+from physics.cloth.collision import SpatialHash, closest_on_triangle, layers_apart
 from physics.cloth.edges import closest_on_segments
 from physics.cloth.grid import bucket_of, cell_of
-from physics.cloth.ndarrays import F1, I1, I2, I3, V3
+from physics.cloth.ndarrays import F1, F4, I1, I2, I3, V3
 from physics.cloth.solver import ClothSolver
 
 MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
@@ -67,32 +67,47 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 @ti.kernel
 def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, entries: I1,
                    layers: I1, inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
-                   max_move: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, feature: I1, bary: V3, shift: F1):
+                   max_move: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, sphere: F4, feature: I1, bary: V3,
+                   shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
-    the signed move (m, + = away from the body, at most ``max_move``) toward putting ``v`` on its side of it."""
+    the signed move (m, + = away from the body, at most ``max_move``) toward putting ``v`` on its side of it.
+    Each triangle's bounding sphere (``sphere``: centre, radius) first rules out those no closer than
+    the best so far, at one read instead of the triangle's three corners."""
     size, cell = start.shape[0] - 1, 1.0 / inv_cell
+    for t in range(tri.shape[0]):
+        a, b, c = x[tri[t][0]], x[tri[t][1]], x[tri[t][2]]
+        mid = (a + b + c) / 3.0
+        sphere[t] = ti.math.vec4(mid, ti.max((a - mid).norm(), (b - mid).norm(), (c - mid).norm()))
     for i in range(x.shape[0]):
         p, home, li = x[i], cell_of(x[i], inv_cell), layer[i]
-        own = layer_bit(li) if li < 30 else 0  # the layers whose buckets p passes over
+        own = (1 << li) if li < 30 else 0  # the layers whose lists p passes over
         best, best_t, best_b = radius, -1, ti.math.vec3(0.0)
         for dx in range(-rings, rings + 1):
             for dy in range(-rings, rings + 1):
                 for dz in range(-rings, rings + 1):
                     c = home + ti.math.ivec3(dx, dy, dz)
                     lo = ti.cast(c, ti.f32) * cell
-                    h = bucket_of(c, size)
-                    if (layers[h] | own) == own or ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
+                    others = layers[bucket_of(c, size)] & ~own
+                    if others == 0 or ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
                         continue  # only p's layer there (or none), or no triangle there can reach p
-                    for k in range(start[h], start[h + 1]):
-                        if tri_layer[entries[k]] == li:
-                            continue
-                        ids = tri[entries[k]]
-                        if (ids == i).any() or (ids == partner[i]).any():
-                            continue
-                        b = closest_on_triangle(p, x[ids[0]], x[ids[1]], x[ids[2]])
-                        d = (p - (b[0] * x[ids[0]] + b[1] * x[ids[1]] + b[2] * x[ids[2]])).norm()
-                        if d < best:
-                            best, best_t, best_b = d, entries[k], b
+                    key = 0
+                    while key <= 30 and (others >> key) != 0:
+                        if (others >> key) & 1:
+                            h = bucket_of(c, size, key)
+                            for k in range(start[h], start[h + 1]):
+                                t = entries[k]
+                                s = sphere[t]
+                                if (p - s.xyz).norm() - s.w >= best or tri_layer[t] == li:
+                                    continue  # no closer than the best, or p's layer (sharing the bucket)
+                                ids = tri[t]
+                                if (ids == i).any() or (ids == partner[i]).any():
+                                    continue
+                                ta, tb, tc = x[ids[0]], x[ids[1]], x[ids[2]]
+                                b = closest_on_triangle(p, ta, tb, tc)
+                                d = (p - (b[0] * ta + b[1] * tb + b[2] * tc)).norm()
+                                if d < best:
+                                    best, best_t, best_b = d, t, b
+                        key += 1
         feature[i], bary[i], shift[i] = best_t, best_b, 0.0
         if best_t >= 0:
             ids = tri[best_t]
@@ -199,7 +214,9 @@ class SemanticLayering:
     the contacts' layered sides on (``SpatialHash.layered``), a limit within their depth undoes a wrong
     layering over several runs that the contacts follow, carrying the neighbouring cloth along rather
     than letting an edge jump through it. After each run ``corrected`` holds the number of vertices
-    and edge pairs found in a wrong layering.
+    and edge pairs found in a wrong layering, and ``feature`` / ``bary`` (per-vertex device arrays)
+    each vertex's closest other-layer triangle (-1: none within ``radius``) and the barycentric
+    coordinates of its closest point.
     """
 
     def __init__(self, model: ClothModel, radius: float | None = None, mode: str = "vertex", every: int = 1,
@@ -220,6 +237,7 @@ class SemanticLayering:
         self.feature = ti.ndarray(ti.i32, shape=model.n)
         self.bary = ti.Vector.ndarray(3, ti.f32, shape=model.n)
         self.shift = ti.ndarray(ti.f32, shape=model.n)
+        self.sphere = ti.Vector.ndarray(4, ti.f32, shape=max(len(model.triangles), 1))
 
     def __call__(self, solver: ClothSolver, state: ClothState) -> None:
         """Check and correct the layering of ``state`` (called by the solver every substep)."""
@@ -235,7 +253,7 @@ class SemanticLayering:
         inv_h = 1.0 / m.sdf_spacing
         _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.entries,
                        hashed.layers, hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
-                       m.sdf_values, m.sdf_origin, inv_h, self.feature, self.bary, self.shift)
+                       m.sdf_values, m.sdf_origin, inv_h, self.sphere, self.feature, self.bary, self.shift)
         body = (m.sdf_values, m.sdf_origin, inv_h)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], *body, hashed.dp, hashed.hits)

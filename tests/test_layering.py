@@ -116,24 +116,40 @@ def test_pass_runs_less_often_while_the_layering_is_clean(sphere):
     assert found == [False, False, False, True]
 
 
-def test_the_feature_lists_follow_new_layers_at_once(sphere):
-    """Each bucket's layer mask (the feature search passes over buckets of the vertex's own layer only)
-    is that of the triangles it lists, before and right after the layers are swapped, nothing moved;
-    some buckets hold one cloth only."""
-    lower, t = square(9, 0.08, RADIUS + 0.01)
-    upper, _ = square(9, 0.08, RADIUS + 0.014, x0=0.04)  # half over the lower one
-    layer = np.repeat([0, 1], len(lower))
-    model = ClothModel(np.vstack([lower, upper]), np.vstack([t, t + len(lower)]), np.zeros((0, 2)), layer, layer,
-                       sphere, thickness=THICKNESS)
-    state, hashed = ClothState(model), SpatialHash(model)
-    for now in (layer, 1 - layer):
-        model.set_layer(now)
-        hashed.build(state.x)
-        start, entries = hashed.start.to_numpy(), hashed.entries.to_numpy()
-        bits = 1 << now[model.triangles[:, 0]]
-        expected = [np.bitwise_or.reduce(bits[entries[a:b]]) if b > a else 0 for a, b in zip(start[:-1], start[1:])]
-        np.testing.assert_array_equal(hashed.layers.to_numpy(), expected)
-        assert 0 < (hashed.layers.to_numpy() == 1).sum() < (hashed.layers.to_numpy() > 0).sum()
+@pytest.mark.parametrize("layers", [(0, 1, 2), (31, 0, 35)])
+def test_the_feature_search_finds_the_closest_other_layer_triangle(sphere, layers):
+    """The pass's closest other-layer feature per vertex (``feature`` / ``bary``) is the brute-force
+    closest point on a triangle of another layer within the radius, before and right after the layers
+    are permuted with nothing moved (the lists follow the new layers at once); layers from 30 on, which
+    share one list, still tell each other apart."""
+    cloths = [square(9, 0.08, RADIUS + 0.010 + 0.004 * k, x0=0.03 * k) for k in range(3)]
+    v = np.vstack([c[0] for c in cloths])
+    t = np.vstack([c[1] + 81 * k for k, c in enumerate(cloths)])
+    per_cloth = np.repeat(np.arange(3), 81)
+    model = ClothModel(v, t, np.zeros((0, 2)), per_cloth, np.asarray(layers)[per_cloth], sphere, thickness=THICKNESS)
+    state, solver = ClothState(model), ClothSolver(model, self_collision=False)
+    check = SemanticLayering(model)
+    check.max_move = 0.0  # nothing moves: only the search is checked
+    v = state.positions()
+    for order in (layers, layers[1:] + layers[:1]):
+        layer = np.asarray(order)[per_cloth]
+        model.set_layer(layer)
+        check(solver, state)
+        corner = v[t]
+        other = layer[t[:, 0]][None, :] != layer[:, None]
+        rows, cols = np.nonzero(other)
+        closest = trimesh.triangles.closest_point(corner[cols], v[rows])
+        dist = np.full(other.shape, np.inf)
+        dist[rows, cols] = np.linalg.norm(closest - v[rows], axis=1)
+        best = dist.min(axis=1)
+        feature, bary = check.feature.to_numpy(), check.bary.to_numpy()
+        found = feature >= 0
+        np.testing.assert_array_equal(found, best < check.radius)
+        assert 0 < found.sum() < len(v)
+        assert (layer[t[feature[found], 0]] != layer[found]).all()
+        q = np.einsum("ij,ijk->ik", bary[found], corner[feature[found]])
+        np.testing.assert_allclose(np.linalg.norm(q - v[found], axis=1), best[found], atol=1e-6)
+        np.testing.assert_array_equal(state.positions(), v)
 
 
 def test_a_run_moves_no_vertex_more_than_max_move(sphere):

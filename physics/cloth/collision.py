@@ -36,9 +36,10 @@ the contact band) into buckets, and keep the cells' lists in one array by a coun
   within it, and each interior edge the crossing ones (``physics.cloth.edges``). The lists hold until
   a vertex has moved more than ``near_slack`` since they were made (the crossings' per vertex): until
   then no pair can come within the band unlisted, so every contact pass checks only the listed pairs.
-- Features (``build``, for the layering pass): every triangle is listed in each cell its box, grown
-  by ``slack`` metres, overlaps, and each bucket keeps a mask of its triangles' layers (``layers``),
-  so that a search for other layers' features passes over the buckets of one layer. The lists are
+- Features (``build``, for the layering pass): every triangle is listed, under its layer, in each cell
+  its box, grown by ``slack`` metres, overlaps (one bucket per cell and layer, ``layer_key``), and
+  each cell's bucket keeps a mask of the layers listed there (``layers``), so that a search for other
+  layers' features reads only their lists. The lists are
   rebuilt once a vertex has moved more than ``slack`` since the last build, so a listed triangle
   always lies within the cells that list it, and once the layers changed. The entries buffer grows
   when a build needs more (stretched triangles span more cells).
@@ -75,16 +76,17 @@ follow the layers (below it, a fold standing off the body, the side stays the su
 
 
 @ti.func
-def layer_bit(layer):
-    """A layer's bit in a bucket's ``layers`` mask: layers from 30 on share bit 30."""
-    return 1 << ti.min(layer, 30)
+def layer_key(layer):
+    """A layer's key in the feature lists and its bit in a bucket's ``layers`` mask: layers from 30
+    on share 30."""
+    return ti.min(layer, 30)
 
 
 @ti.kernel
-def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, start: I1, x_build: V3,
+def _count(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: ti.f32, start: I1, x_build: V3,
            count: I1, cursor: I1, layers: I1) -> ti.math.ivec2:
-    """Keep the positions; entries per bucket of the triangles' grown boxes into ``count``, their
-    offsets into ``start``; ``layers`` cleared. Returns (entries, triangles left out)."""
+    """Keep the positions; entries per bucket of (cell, layer) of the triangles' grown boxes into
+    ``count``, their offsets into ``start``; ``layers`` cleared. Returns (entries, triangles left out)."""
     size = count.shape[0]
     for h in range(size):
         count[h], cursor[h], layers[h] = 0, 0, 0
@@ -96,10 +98,11 @@ def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, start: 
         if not ok:
             left_out += 1
             continue
+        key = layer_key(tri_layer[t])
         for cx in range(lo[0], hi[0] + 1):  # nested ranges: a ti.ndrange with runtime bounds is far slower
             for cy in range(lo[1], hi[1] + 1):
                 for cz in range(lo[2], hi[2] + 1):
-                    ti.atomic_add(count[bucket_of(ti.math.ivec3(cx, cy, cz), size)], 1)
+                    ti.atomic_add(count[bucket_of(ti.math.ivec3(cx, cy, cz), size, key)], 1)
     ti.loop_config(serialize=True)
     for h in range(size):
         start[h + 1] = start[h] + count[h]
@@ -109,19 +112,20 @@ def _count(x: V3, tri: I3, n_tri: ti.i32, pad: ti.f32, inv_cell: ti.f32, start: 
 @ti.kernel
 def _fill(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: ti.f32, start: I1, cursor: I1,
           entries: I1, layers: I1):
-    """Each triangle's id into the lists of the buckets its grown box overlaps, and its layer's bit
-    (``layer_bit``) into theirs of ``layers``."""
+    """Each triangle's id into the lists of the buckets of (cell, its layer) for the cells its grown box
+    overlaps, and its layer's bit (``1 << layer_key``) into those cells' buckets of ``layers``."""
     size = cursor.shape[0]
     for t in range(n_tri):
         lo, hi, ok = cells_of(x, tri[t], pad, inv_cell)
         if ok:
-            bit = layer_bit(tri_layer[t])
+            key = layer_key(tri_layer[t])
             for cx in range(lo[0], hi[0] + 1):
                 for cy in range(lo[1], hi[1] + 1):
                     for cz in range(lo[2], hi[2] + 1):
-                        h = bucket_of(ti.math.ivec3(cx, cy, cz), size)
+                        c = ti.math.ivec3(cx, cy, cz)
+                        h = bucket_of(c, size, key)
                         entries[start[h] + ti.atomic_add(cursor[h], 1)] = t
-                        ti.atomic_or(layers[h], bit)
+                        ti.atomic_or(layers[bucket_of(c, size)], 1 << key)
 
 
 @ti.func
@@ -344,7 +348,7 @@ class SpatialHash:
     contact candidates are found anew; they are the pairs within ``near_reach``, the contact band plus
     twice that. ``cell`` (m): the median triangle box side plus twice the contact band. ``slack`` (m): how
     far the vertices may move before the feature lists are rebuilt. For the feature lists ``start`` /
-    ``count`` / ``entries`` (triangle ids per bucket, cells sharing a bucket mixed) ``reach`` (m) is how
+    ``count`` / ``entries`` (triangle ids per bucket of a cell and layer, cells sharing a bucket mixed) ``reach`` (m) is how
     far a listed triangle may extend beyond the cells that list it: 0, every cell its box overlaps lists
     it. ``edge_edge`` (one of ``EDGE_MODES``): which edges the edge–edge contacts check (module
     docstring); the cloth edges are the first ``len(model.edges)`` distance constraints of
@@ -415,13 +419,12 @@ class SpatialHash:
         m = self.model
         if self.built == m.layer_version and most_moved(x, self.x_build) <= self.slack:
             return
-        args = (x, m.tri, len(m.triangles))
-        grid = (self.slack, self.inv_cell, self.start)
-        needed, left_out = (int(v) for v in _count(*args, *grid, self.x_build, self.count, self.cursor, self.layers))
+        args = (x, m.tri, len(m.triangles), m.tri_layer, self.slack, self.inv_cell, self.start)
+        needed, left_out = (int(v) for v in _count(*args, self.x_build, self.count, self.cursor, self.layers))
         if needed > self.entries.shape[0]:
             self.entries = ti.ndarray(ti.i32, shape=int(1.25 * needed))
         self._warn(left_out, "triangles", "feature lists")
-        _fill(*args, m.tri_layer, *grid, self.cursor, self.entries, self.layers)
+        _fill(*args, self.cursor, self.entries, self.layers)
         self.built = m.layer_version
 
     def contacts(self, x: ti.Ndarray, x_prev: ti.Ndarray, friction: float, edges: bool = True) -> None:
