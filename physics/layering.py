@@ -26,7 +26,8 @@ Edge pairs: every vertex of a cloth can lie beyond ``radius`` of the other layer
 edges passes through them (a shirt's side seam rising out through a waistband just under its top
 edge). So the same rule holds at the closest points of the pairs of edges of two layers that the
 contacts list (``SpatialHash.near["edges"]``: the outline edges against every edge, within the
-contact band): a wrong pair's points move half the gap each along the body normal, whatever the mode.
+contact band, as the substep's contacts last found them; found here only if they have found none): a
+wrong pair's points move half the gap each along the body normal, whatever the mode.
 Only pairs whose layers do not interleave there take it (every layer of one's cloth within
 ``LAYER_REACH`` along it below every layer of the other's, ``ClothModel.layer_span``): a garment with a
 part over another and a part under it (a shirt whose collar lies over a pullover) rises from under it
@@ -258,7 +259,8 @@ class SemanticLayering:
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
                                       MODES[self.mode], *body, hashed.dp, hashed.hits)
         if hashed.n_edge:
-            hashed.candidates(state.x)
+            if not hashed.rebuilds:  # else the contacts keep them: a search here would only add searches
+                hashed.candidates(state.x)
             ee = hashed.near["edges"]
             self.corrected += _edge_corrections(state.x, m.inv_mass, m.dist_idx, m.layer, m.layer_span, ee.pairs,
                                                 ee.n, self.radius, m.thickness, self.max_move, *body, hashed.dp,
