@@ -8,7 +8,9 @@ Lengths are in metres unless a name says otherwise.
 
 from __future__ import annotations
 
+import multiprocessing
 from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,7 +46,7 @@ MAX_STEPS = 90
 def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
                   names: Iterable[str] = SCENARIOS, self_collision: bool = False, edge_contacts: str = "garments",
                   metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
-                  ) -> dict[str, DressResult]:
+                  workers: int = 1) -> dict[str, DressResult]:
     """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.
 
     ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
@@ -52,20 +54,41 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
     garments apart, at a sixth of the cost) and ``edge_contacts`` which edges they check edge to edge
     (``seamantic.dress.dress``). A scenario whose order switches (Fig. 8) switches at its outfit's
     step or after ``max_steps``, whichever comes first, and then drapes ``max_steps`` more.
-    ``progress(name, step, frame)`` sees every recorded frame.
+    ``progress(name, step, frame)`` sees every recorded frame. ``workers`` > 1 dresses that many
+    scenarios at a time, each in a process of its own (a coarse drape's kernels are too short to keep
+    two cores busy); ``progress`` then sees a scenario's frames once it is done, and the scenarios
+    that switch order, which drape twice as long, start first.
     """
-    results = {}
+    names = list(names)
     for name in names:
         if name not in SCENARIOS:
             raise InputError(f"unknown scenario {name!r} (one of {', '.join(SCENARIOS)})")
-        switch = load_outfit(name).switch
-        at = None if switch is None else min(switch.at_step, max_steps)
-        report = None if progress is None else (lambda step, frame, name=name: progress(name, step, frame))
-        results[name] = dress_outfit(name, out=Path(out) / name, edge_length=edge_length,
-                                     max_steps=max_steps + (at or 0), switch_at=at, semantic=semantic,
-                                     self_collision=self_collision, edge_contacts=edge_contacts,
-                                     metrics_every=metrics_every, progress=report)
+    settings = dict(semantic=semantic, edge_length=edge_length, max_steps=max_steps, self_collision=self_collision,
+                    edge_contacts=edge_contacts, metrics_every=metrics_every)
+    if workers <= 1:
+        return {name: _dress_scenario(name, Path(out) / name, settings, progress) for name in names}
+    longest_first = sorted(names, key=lambda n: load_outfit(n).switch is None)
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {n: pool.submit(_dress_scenario, n, Path(out) / n, settings) for n in longest_first}
+        try:
+            results = {name: futures[name].result() for name in names}
+        except BaseException:
+            pool.shutdown(cancel_futures=True)
+            raise
+    for name, result in results.items():
+        for frame in result.frames if progress is not None else ():
+            progress(name, frame["step"], frame)
     return results
+
+
+def _dress_scenario(name: str, out: Path, settings: dict,
+                    progress: Callable[[str, int, dict], None] | None = None) -> DressResult:
+    """One scenario dressed as ``run_scenarios`` does it (``settings``: its keyword arguments)."""
+    switch = load_outfit(name).switch
+    steps = settings["max_steps"]
+    at = None if switch is None else min(switch.at_step, steps)
+    report = None if progress is None else (lambda step, frame: progress(name, step, frame))
+    return dress_outfit(name, out=out, **{**settings, "max_steps": steps + (at or 0)}, switch_at=at, progress=report)
 
 
 def garment_mesh(scenario: str, garment: str, edge_length: float) -> GarmentMesh:

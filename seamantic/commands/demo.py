@@ -28,6 +28,9 @@ DEMO_STEPS = 40
 DEMO_EVERY = 5
 """Steps between the frames the demo's drapes record (each frame's layering metrics cost about a
 quarter of a second at 3 cm; the last step is always recorded)."""
+DEMO_WORKERS = 2
+"""Scenarios dressed at a time, each in its own process: on 2 cores two coarse drapes take about two
+thirds of the time of one after the other."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -84,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
     if args.steps > 0:
         from seamantic.scenarios import contact_sheet_png, run_scenarios  # Taichi: only when draping
 
-        results = run_scenarios(out / "scenarios", max_steps=args.steps, metrics_every=DEMO_EVERY)
+        results = run_scenarios(out / "scenarios", max_steps=args.steps, metrics_every=DEMO_EVERY,
+                                workers=DEMO_WORKERS)
         for name, r in results.items():
             print(f"dress     {name:<8} {r.steps} steps ({r.stopped_by}), layer violation "
                   f"{r.extra['layer_violation_pct']:.2f} %, cloth intersections "
