@@ -4,10 +4,11 @@ The two runs are otherwise the same (``seamantic.scenarios.run_scenarios``). Pri
 the final layer violation (%), cloth intersections, penetrating vertices (%) and cloth edges through
 the body with the pass, without it, and their ratio; for Fig. 8 also the steps after the order switch
 until the layer violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
-Prints the wall time and peak RSS.
+Prints the wall time and the peak RSS of the largest process (``--workers``: scenarios dressed at a time,
+each in its own process).
 
     python benchmarks/semantic_ablation.py [--out DIR] [--edge-length 0.03] [--max-steps 90] [--self-collision]
-        [--edge-contacts outline|garments|all]
+        [--edge-contacts outline|garments|all] [--workers 1]
 """
 
 import argparse
@@ -46,11 +47,13 @@ def main() -> None:
     parser.add_argument("--self-collision", action="store_true", help="the solver's cloth contacts on in both runs")
     parser.add_argument("--edge-contacts", choices=[m for m in EDGE_MODES if m], default="garments",
                         help="edges the cloth contacts check edge to edge (seamantic dress --edge-contacts)")
+    parser.add_argument("--workers", type=int, default=1, metavar="N", help="scenarios dressed at a time")
     args = parser.parse_args()
     start = time.perf_counter()
     runs = {semantic: run_scenarios(args.out / ("with" if semantic else "without"), semantic=semantic,
                                     edge_length=args.edge_length, max_steps=args.max_steps,
-                                    self_collision=args.self_collision, edge_contacts=args.edge_contacts)
+                                    self_collision=args.self_collision, edge_contacts=args.edge_contacts,
+                                    workers=args.workers)
             for semantic in (True, False)}
     sheet = contact_sheet_png(runs[True], args.out / "scenarios.png")
     print(f"{len(SCENARIOS)} scenarios at {args.edge_length} m, {args.max_steps} drape steps, "
@@ -66,8 +69,9 @@ def main() -> None:
             reached = {s: steps_to_order(runs[s][name], at) for s in (True, False)}
             print(f"{name:<9} steps after the switch at {at} to <= {TARGET_PCT} %: "
                   f"with {reached[True]}, without {reached[False] if reached[False] is not None else 'never'}")
-    print(f"contact sheet {sheet}; {time.perf_counter() - start:.0f} s, "
-          f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    rss = max(resource.getrusage(who).ru_maxrss for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    print(f"contact sheet {sheet}; {time.perf_counter() - start:.0f} s with {args.workers} worker(s), "
+          f"peak RSS {rss / 1024:.0f} MiB")
 
 
 if __name__ == "__main__":
