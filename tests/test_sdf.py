@@ -7,7 +7,11 @@ import pytest
 import trimesh
 
 from physics.body import body_from_spec
-from physics.cloth.body_field import lipschitz
+import taichi as ti
+
+from physics.cloth import init
+from physics.cloth.body_field import GRID, ORIGIN, body_distance, lipschitz
+from physics.cloth.ndarrays import F1, V3
 from physics.sdf import SDF, cache_dir
 
 
@@ -74,8 +78,44 @@ def test_the_lipschitz_constant_bounds_every_change_of_distance(sdf, near):
     ratio = change / np.linalg.norm(a - b, axis=1)
     print(f"Lipschitz constant {lip:.3f}; largest change per metre seen {ratio.max():.3f}")
     assert np.all(change <= lip * np.linalg.norm(a - b, axis=1) + 1e-6)
-    # sqrt(3) + 1 for a true distance; the exact band's edge steps by up to two cells' distance
+    # sqrt(3 + 1) for a true distance; the exact band's edge steps by up to two cells' distance
     assert 1.0 < lip < 5.0
     steep = sdf.values.copy()
     steep[tuple(s // 2 for s in steep.shape)] += 0.05  # one wrong sample, 5 cells off
     assert lipschitz(steep, sdf.spacing) > 5.0
+
+
+@ti.kernel
+def _solver_field(grid: GRID, origin: ORIGIN, inv_h: ti.f32, points: V3, out: F1):
+    for i in range(points.shape[0]):
+        out[i] = body_distance(grid, origin, inv_h, points[i]).w
+
+
+def test_the_lipschitz_constant_bounds_the_solver_field_beyond_the_grid():
+    """Off the grid the solver's field is the nearest grid point's value plus the distance to it. For
+    a plane's distance (gradient 1 on the grid) that changes by up to sqrt(2) per metre, on a move
+    along the plane's normal and away from the grid at once: the constant is that, not 1 + 1."""
+    init()
+    spacing, n = 0.01, 11
+    axis = np.arange(n) * spacing
+    values = np.broadcast_to((axis - 0.05)[:, None, None], (n, n, n)).astype(np.float32)
+    lip = lipschitz(values, spacing)
+    assert lip == pytest.approx(np.sqrt(2.0), rel=1e-3)
+    grid = ti.ndarray(ti.f32, values.shape)
+    grid.from_numpy(np.ascontiguousarray(values))
+    origin = ti.Vector.ndarray(3, ti.f32, 1)
+    origin.from_numpy(np.zeros((1, 3), np.float32))
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-0.3, axis[-1] + 0.3, (20000, 3))
+    b = a + rng.normal(size=a.shape) * rng.uniform(0.001, 0.3, (len(a), 1))
+    field = []
+    for pts in (a, b):
+        points, out = ti.Vector.ndarray(3, ti.f32, len(pts)), ti.ndarray(ti.f32, len(pts))
+        points.from_numpy(pts.astype(np.float32))
+        _solver_field(grid, origin, 1.0 / spacing, points, out)
+        field.append(out.to_numpy().astype(np.float64))
+    step = np.linalg.norm(a - b, axis=1)
+    ratio = np.abs(field[0] - field[1]) / step
+    print(f"Lipschitz constant {lip:.4f}; largest change per metre seen {ratio.max():.4f}")
+    assert np.all(np.abs(field[0] - field[1]) <= lip * step + 1e-5)
+    assert ratio.max() > 1.3  # well above the gradient's 1: the bound is tight, not loose

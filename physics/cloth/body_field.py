@@ -16,11 +16,14 @@ ORIGIN = ti.types.ndarray(dtype=ti.math.vec3, ndim=1)
 
 def lipschitz(values: np.ndarray, spacing: float) -> float:
     """A Lipschitz constant of the trilinear field over ``values`` (grid step ``spacing`` m) and its
-    extension beyond the grid: each gradient component is an average of neighbour differences over
-    ``spacing``, and the extension adds the distance to the grid (1 per metre)."""
+    extension beyond the grid, ``sqrt(L² + 1)``: on the grid each gradient component is an average of
+    neighbour differences over ``spacing`` (so ``L`` bounds the gradient), and beyond it the field is
+    the value at the nearest grid point plus the distance to it. A move ``p → q`` splits into the
+    nearest points' move ``a`` and the offsets' change ``b`` with ``a² + b² <= |p - q|²`` (the nearest
+    point of a box is a firmly nonexpansive map), so the field changes by at most ``L a + b``."""
     steps = [float(np.abs(np.diff(values, axis=k)).max(initial=0.0)) / spacing for k in range(3)]
     # 1.0001: a margin for the kernels' float32 rounding of the distances compared
-    return float(np.sqrt(sum(s * s for s in steps))) * 1.0001 + 1.0
+    return float(np.sqrt(sum(s * s for s in steps) + 1.0)) * 1.0001
 
 
 @ti.func
