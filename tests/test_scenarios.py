@@ -131,9 +131,10 @@ def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
 
 
 @shapes
-@pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline; lying over the pullover "
-                          "needs a turn-down collar with a roll line, which flat rest-shape bending cannot hold",
-                   strict=False)
+@pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline, and a turn-down one (a "
+                          "leaf sewn to a stand right side to wrong, placed folded down) flips up while the seams "
+                          "close: the pullover's neckline, still on the torso hull, lies over the leaf and the layering "
+                          "pass lifts the leaf along the body normal, which points up at the neck base", strict=False)
 def test_fig6_collar_lies_over_the_pullover(dressed):
     collar = order(dressed, "fig6", ["shirt/collar"], ["pullover"])
     assert collar.vertices > 5 and collar.in_order_pct >= 90 and collar.mean_gap_mm > 0
