@@ -62,7 +62,8 @@ def order(dressed, name, outer, inner):
 
 KNOWN = {
     "fig6": "the shirt may cross the trousers' waistband where it is tucked in, or the pullover at a side seam "
-            "(8 pairs in the latest ablation's 90-step run; 1 of 4 runs of 60 steps on its day ended crossed)",
+            "(2 of 6 runs of 60 steps ended crossed, with 2 and 4 pairs where a seam line meets the other "
+            "garment's seam or edge; 8 pairs in the latest ablation's 90-step run)",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
             "each within 3-9 steps); a run may end on one",
 }
