@@ -4,11 +4,10 @@ import time
 
 import numpy as np
 import pytest
+import taichi as ti
 import trimesh
 
 from physics.body import body_from_spec
-import taichi as ti
-
 from physics.cloth import init
 from physics.cloth.body_field import GRID, ORIGIN, body_distance, lipschitz
 from physics.cloth.ndarrays import F1, V3
