@@ -18,5 +18,6 @@ __all__, __getattr__ = lazy_api(__name__, {
     "ClothModel": "physics.cloth", "ClothState": "physics.cloth", "ClothSolver": "physics.cloth",
     "SemanticLayering": "physics.layering",
     "layer_violation_pct": "physics.intersections", "cloth_intersections": "physics.intersections",
+    "intersecting_pairs": "physics.intersections",
     "export_garments": "physics.export",
 })

@@ -1,8 +1,8 @@
 """Layering quality of draped garments: exact cloth–cloth intersections and wrongly layered vertices.
 
-``cloth_intersections`` counts the triangle pairs of different garments that cross, by an exact
-segment–triangle test on every edge of each (signed volumes in float64; a pair of non-coplanar
-triangles crosses iff an edge of one passes through the other). Touching and coplanar pairs do
+``intersecting_pairs`` finds (and ``cloth_intersections`` counts) the triangle pairs of different
+garments that cross, by an exact segment–triangle test on every edge of each (signed volumes in
+float64; a pair of non-coplanar triangles crosses iff an edge of one passes through the other). Touching and coplanar pairs do
 not count; nor do pairs that share a vertex. A triangle belongs to the garment of its first vertex.
 
 ``layer_violation_pct`` measures what the semantic layering pass (``physics.layering``) enforces,
@@ -41,8 +41,8 @@ def _edges_cross(edge: np.ndarray, other: np.ndarray) -> np.ndarray:
     return hit
 
 
-def cloth_intersections(positions: np.ndarray, triangles: np.ndarray, garment_id: np.ndarray) -> int:
-    """The number of intersecting triangle pairs between different garments.
+def intersecting_pairs(positions: np.ndarray, triangles: np.ndarray, garment_id: np.ndarray) -> np.ndarray:
+    """The intersecting triangle pairs between different garments, (k, 2) triangle ids.
 
     Args:
         positions: (n, 3) vertex positions, metres.
@@ -62,7 +62,12 @@ def cloth_intersections(positions: np.ndarray, triangles: np.ndarray, garment_id
     boxes = ((lo[pairs[:, 0]] <= hi[pairs[:, 1]]) & (lo[pairs[:, 1]] <= hi[pairs[:, 0]])).all(axis=1)
     pairs = pairs[boxes]
     first, second = corners[pairs[:, 0]], corners[pairs[:, 1]]
-    return int(np.count_nonzero(_edges_cross(first, second) | _edges_cross(second, first)))
+    return pairs[_edges_cross(first, second) | _edges_cross(second, first)].reshape(-1, 2)
+
+
+def cloth_intersections(positions: np.ndarray, triangles: np.ndarray, garment_id: np.ndarray) -> int:
+    """The number of intersecting triangle pairs between different garments (``intersecting_pairs``)."""
+    return len(intersecting_pairs(positions, triangles, garment_id))
 
 
 def layer_violation_pct(positions: np.ndarray, triangles: np.ndarray, layer: np.ndarray, sdf: SDF,

@@ -8,7 +8,7 @@ import trimesh
 from kb.errors import InputError
 from physics.cloth import ClothModel, ClothSolver, ClothState
 from physics.cloth.collision import SpatialHash
-from physics.intersections import cloth_intersections, layer_violation_pct
+from physics.intersections import cloth_intersections, intersecting_pairs, layer_violation_pct
 from physics.layering import SemanticLayering
 from test_cloth import RADIUS, sphere, square  # noqa: F401 (sphere is a fixture)
 
@@ -229,6 +229,16 @@ def test_crossing_triangles_count_once():
     t = np.array([[0, 1, 2], [3, 4, 5]])
     assert cloth_intersections(x, t, np.array([0, 0, 0, 1, 1, 1])) == 1
     assert cloth_intersections(x, t, np.zeros(6)) == 0  # the same garment: not counted
+
+
+def test_intersecting_pairs_name_the_crossing_triangles():
+    """A third triangle beside the crossing pair, apart from both: only the pair is listed."""
+    x = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, -0.5], [0.3, 0.2, 0.5], [0.2, 0.3, 0.5],
+                  [3, 0, 0], [4, 0, 0], [3, 1, 0]], float)
+    t = np.array([[0, 1, 2], [6, 7, 8], [3, 4, 5]])
+    pairs = intersecting_pairs(x, t, np.array([0, 0, 0, 1, 1, 1, 1, 1, 1]))
+    assert sorted(map(sorted, pairs.tolist())) == [[0, 2]]
+    assert intersecting_pairs(x, t, np.zeros(9)).shape == (0, 2)
 
 
 def test_parallel_offset_triangles_do_not_intersect():
