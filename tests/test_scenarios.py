@@ -62,10 +62,11 @@ def order(dressed, name, outer, inner):
 
 KNOWN = {
     "fig6": "the shirt may cross the trousers' waistband where it is tucked in, or the pullover at a side seam "
-            "(2 of 6 runs of 60 steps ended crossed, with 2 and 4 pairs where a seam line meets the other "
-            "garment's seam or edge; 8 pairs in the latest ablation's 90-step run)",
+            "(benchmarks/scenario_reliability.py: 4 of 6 runs of 60 steps ended clean, 2 with 2 and 5 pairs at the "
+            "waistband's sides; 8 pairs in the latest ablation's 90-step run)",
     "fig8": "after the switch, crossings of 2-6 pairs at the hips come and go (the layered contacts repair "
-            "each within 3-9 steps); a run may end on one",
+            "each within 3-9 steps); a run may end on one (benchmarks/scenario_reliability.py: 1 of 4 runs, 3 pairs "
+            "by the right waist-to-hip point)",
 }
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
 
