@@ -2,8 +2,9 @@
 
 ``intersecting_pairs`` finds (and ``cloth_intersections`` counts) the triangle pairs of different
 garments that cross, by an exact segment–triangle test on every edge of each (signed volumes in
-float64; a pair of non-coplanar triangles crosses iff an edge of one passes through the other). Touching and coplanar pairs do
-not count; nor do pairs that share a vertex. A triangle belongs to the garment of its first vertex.
+float64; a pair of non-coplanar triangles crosses iff an edge of one passes through the other).
+Touching and coplanar pairs do not count; nor do pairs that share a vertex. A triangle belongs to the
+garment of its first vertex.
 
 ``layer_violation_pct`` measures what the semantic layering pass (``physics.layering``) enforces,
 independently of its Taichi code. Units: metres in.
