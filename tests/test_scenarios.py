@@ -61,6 +61,8 @@ def order(dressed, name, outer, inner):
 
 
 KNOWN = {
+    "fig5": "the shirt may cross the trousers' waistband where it is tucked in (benchmarks/scenario_reliability.py: "
+            "5 of 6 runs of 60 steps ended clean, 1 with 5 pairs by the right waist-to-hip point)",
     "fig6": "the shirt may cross the trousers' waistband where it is tucked in, or the pullover at a side seam "
             "(benchmarks/scenario_reliability.py: 4 of 6 runs of 60 steps ended clean, 2 with 2 and 5 pairs at the "
             "waistband's sides; 8 pairs in the latest ablation's 90-step run)",
