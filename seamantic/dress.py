@@ -45,10 +45,13 @@ SDF_SPACING = 0.01
 
 LIMB_RADIUS = 0.03
 """The smallest body radius that a coarse cloth mesh must wrap without cutting into it, metres."""
+LAYERING_EVERY = 2
+"""Substeps between runs of the semantic layering pass (twice that while it finds the layering clean): on
+every 2nd, Fig. 6 at 3 cm ended clean in 7 of 8 runs and never crossed at the waistband, against 4 of 6
+on every 4th (README, Semantic layering), for some 20 % more time per drape."""
 
 Metric = Callable[[ClothModel, np.ndarray], dict[str, float]]
 """A drape metric: named values of the model at positions (n, 3, metres)."""
-
 
 
 @dataclass
@@ -175,7 +178,7 @@ def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray, se
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
           semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
-          substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = 4,
+          substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = LAYERING_EVERY,
           edge_contacts: str = "garments", metrics: Sequence[Metric] = (layering_metrics,),
           metrics_every: int = 1, grade: bool = True, switch_at: int | None = None) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
