@@ -58,6 +58,7 @@ from physics.cloth.body_field import GRID, ORIGIN, body_distance
 from physics.cloth.collision import SpatialHash, closest_on_triangle, layers_apart
 from physics.cloth.edges import closest_on_segments
 from physics.cloth.grid import bucket_of, cell_of
+from physics.cloth.launch import kernel
 from physics.cloth.ndarrays import F1, F4, I1, I2, I3, V3
 from physics.cloth.solver import ClothSolver
 
@@ -65,7 +66,7 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 """Each mode's share of the correction taken by the checked vertex (the rest goes to its feature)."""
 
 
-@ti.kernel
+@kernel
 def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, entries: I1,
                    layers: I1, inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
                    max_move: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, sphere: F4, feature: I1, bary: V3,
@@ -121,7 +122,7 @@ def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start:
                 shift[i] = ti.min(dq + thickness - dv, max_move)
 
 
-@ti.kernel
+@kernel
 def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1, share: ti.f32,
                  grid: GRID, origin: ORIGIN, inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:
     """Sum each wrong vertex's move (``share`` of it) and its feature's opposite move (the rest)
@@ -152,7 +153,7 @@ def _corrections(x: V3, inv_mass: F1, tri: I3, feature: I1, bary: V3, shift: F1,
     return wrong
 
 
-@ti.kernel
+@kernel
 def _edge_corrections(x: V3, inv_mass: F1, edge: I2, layer: I1, span: I2, pairs: I2, n_pairs: ti.i32,
                       radius: ti.f32, thickness: ti.f32, max_move: ti.f32, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, dp: V3, hits: F1) -> ti.i32:

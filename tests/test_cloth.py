@@ -4,11 +4,15 @@ import re
 
 import numpy as np
 import pytest
+import taichi as ti
 import trimesh
 
 from kb.errors import InputError
-from physics.cloth import ClothModel, ClothSolver, ClothState
+from physics.cloth import ClothModel, ClothSolver, ClothState, init
+from physics.cloth.body_field import GRID
 from physics.cloth.collision import SpatialHash
+from physics.cloth.launch import kernel
+from physics.cloth.ndarrays import F1, I1, V3
 from physics.export import export_garments
 from physics.intersections import cloth_intersections
 from physics.metrics import edges_through_body, measure, penetration_percent, seam_gap_p95
@@ -305,3 +309,46 @@ def test_sweeps_in_one_launch_match_sweeps_one_by_one(sphere):
     fused, single, fewer = run(7, False), run(7, True), run(5, False)
     np.testing.assert_allclose(fused, single, atol=1e-6)
     assert np.abs(fused - fewer).max() > 1e-4  # the last two sweeps count
+
+
+def _scatter(x: V3, grid: GRID, ids: I1, scale: ti.f32, shift: ti.template(), out: F1) -> ti.math.ivec2:
+    """Shared body of the two kernels below: every kind of argument the cloth kernels take."""
+    total = 0
+    for i in range(x.shape[0]):
+        out[i] = scale * x[i].norm() + grid[ids[i] % grid.shape[0], 1, 2] + shift
+        total += ids[i]
+    return ti.math.ivec2(total, x.shape[0])
+
+
+_bound_scatter, _plain_scatter = kernel(_scatter), ti.kernel(_scatter)
+
+
+def test_kernels_reusing_their_argument_set_up_compute_what_taichi_launches_compute():
+    """``physics.cloth.launch.kernel`` against ``ti.kernel`` on the same function: vector, 3D and
+    integer arrays, scalars that change between calls, a template argument, a return value, arrays
+    replaced by new ones (also at a freed one's address) and resized."""
+    init()
+    rng = np.random.default_rng(5)
+
+    def arrays(n: int):
+        x = ti.Vector.ndarray(3, ti.f32, n)
+        x.from_numpy(rng.normal(size=(n, 3)).astype(np.float32))
+        grid = ti.ndarray(ti.f32, (4, 3, 5))
+        grid.from_numpy(rng.normal(size=(4, 3, 5)).astype(np.float32))
+        ids = ti.ndarray(ti.i32, n)
+        ids.from_numpy(rng.integers(0, 100, n).astype(np.int32))
+        return x, grid, ids, ti.ndarray(ti.f32, n), ti.ndarray(ti.f32, n)
+
+    args = arrays(50)
+    for call in range(12):
+        if call in (4, 8):
+            del args
+            args = arrays(50 if call == 4 else 70)
+        x, grid, ids, out_bound, out_plain = args
+        scale, shift = 0.5 + call, call % 2
+        got = _bound_scatter(x, grid, ids, scale, shift, out_bound)
+        want = _plain_scatter(x, grid, ids, scale, shift, out_plain)
+        assert tuple(got) == tuple(want) == (int(ids.to_numpy().sum()), x.shape[0])
+        np.testing.assert_array_equal(out_bound.to_numpy(), out_plain.to_numpy())
+        del x, grid, ids, out_bound, out_plain
+    assert _bound_scatter.reused == 6  # 12 calls, 3 sets of arrays, 2 values of the template each

@@ -58,6 +58,7 @@ from kb.errors import InputError
 from physics.cloth.body_field import GRID, ORIGIN, body_distance
 from physics.cloth.edges import EDGE_CELLS, Crossings, EdgeLists, closest_on_segments, near_edges
 from physics.cloth.grid import MAX_SPAN, Pairs, bin_vertices, bucket_of, cell_of, cells_of, most_moved, table
+from physics.cloth.launch import kernel
 from physics.cloth.model import ClothModel
 from physics.cloth.ndarrays import F1, I1, I2, I3, V3
 
@@ -82,7 +83,7 @@ def layer_key(layer):
     return ti.min(layer, 30)
 
 
-@ti.kernel
+@kernel
 def _count(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: ti.f32, start: I1, x_build: V3,
            count: I1, cursor: I1, layers: I1) -> ti.math.ivec2:
     """Keep the positions; entries per bucket of (cell, layer) of the triangles' grown boxes into
@@ -109,7 +110,7 @@ def _count(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: 
     return ti.math.ivec2(start[size], left_out)
 
 
-@ti.kernel
+@kernel
 def _fill(x: V3, tri: I3, n_tri: ti.i32, tri_layer: I1, pad: ti.f32, inv_cell: ti.f32, start: I1, cursor: I1,
           entries: I1, layers: I1):
     """Each triangle's id into the lists of the buckets of (cell, its layer) for the cells its grown box
@@ -160,7 +161,7 @@ def closest_on_triangle(p, a, b, c):
     return out
 
 
-@ti.kernel
+@kernel
 def _near_triangles(x: V3, tri: I3, n_tri: ti.i32, partner: I1, inv_cell: ti.f32, start: I1, ids: I1, reach: ti.f32,
                     left_out: I1, pairs: I2, n_pairs: I1) -> ti.i32:
     """The binned vertices within ``reach`` (m) of a triangle they are not part of (nor sewn to), as
@@ -229,7 +230,7 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.temp
     return out
 
 
-@ti.kernel
+@kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: I2, n_pairs: ti.i32, edge: I2, edge_pairs: I2,
               n_edge_pairs: ti.i32, cross_pairs: I2, n_cross: ti.i32, thickness: ti.f32, depth: ti.f32,
               friction: ti.f32, layer: I1, span: I2, layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32,

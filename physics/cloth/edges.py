@@ -29,6 +29,7 @@ import numpy as np
 import taichi as ti
 
 from physics.cloth.grid import Pairs, box_cells, bucket_of, key_of, table
+from physics.cloth.launch import kernel
 from physics.cloth.model import ClothModel
 from physics.cloth.ndarrays import I1, I2, L1, V3
 
@@ -70,7 +71,7 @@ def closest_on_segments(p1, q1, p2, q2):
     return ti.math.vec2(s, t)
 
 
-@ti.kernel
+@kernel
 def _list_edges(x: V3, edge: I2, which: I1, n_edge: ti.i32, garment: I1, inv_cell: ti.f32, start: I1,
                 count: I1, cursor: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, fill: ti.template(),
                 by_garment: ti.template()) -> ti.i32:
@@ -128,7 +129,7 @@ def _edges_near(pa, pb, pc, pd, reach):
     return not ((pa + st[0] * (pb - pa)) - (pc + st[1] * (pd - pc))).norm() > reach  # NaN kept
 
 
-@ti.kernel
+@kernel
 def near_edges(x: V3, edge: I2, n_edge: ti.i32, checked: I1, partner: I1, inv_cell: ti.f32, start: I1,
                 ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32, left_out: I1, pairs: I2,
                 n_pairs: I1) -> ti.i32:
@@ -176,7 +177,7 @@ ALL, CLEAN, DIRTY = 0, 1, 2
 moved end, of the edges not moved since the lists were made (the other garments'), or of those moved since."""
 
 
-@ti.kernel
+@kernel
 def _near_crossings(x: V3, edge: I2, which: I1, n_which: ti.i32, garment: I1, n_garment: ti.i32, partner: I1,
                     inv_cell: ti.f32, start: I1, ids: I1, keys: L1, end_a: V3, end_b: V3, reach: ti.f32,
                     listed: ti.template(), dirty: I1, moved: I1, pairs: I2, n_pairs: I1) -> ti.i32:
@@ -226,7 +227,7 @@ def _near_crossings(x: V3, edge: I2, which: I1, n_which: ti.i32, garment: I1, n_
     return n_pairs[0]
 
 
-@ti.kernel
+@kernel
 def _moved_past(x: V3, x_ref: V3, slack: ti.f32, moved: I1, dirty: I1) -> ti.math.ivec2:
     """Flag in ``moved`` the vertices more than ``slack`` (m) from their reference position ``x_ref``,
     and in ``dirty`` (kept until cleared); their reference becomes ``x``. Returns (moved, newly dirty)."""
@@ -243,7 +244,7 @@ def _moved_past(x: V3, x_ref: V3, slack: ti.f32, moved: I1, dirty: I1) -> ti.mat
     return ti.math.ivec2(n_moved, n_new)
 
 
-@ti.kernel
+@kernel
 def _flagged_edges(which: I1, n_which: ti.i32, edge: I2, dirty: I1, moved: I1, out_dirty: I1, out_moved: I1,
                    counter: I1) -> ti.math.ivec2:
     """The edges of ``which[:n_which]`` with a ``dirty`` end into ``out_dirty``, those with a ``moved`` end
@@ -259,7 +260,7 @@ def _flagged_edges(which: I1, n_which: ti.i32, edge: I2, dirty: I1, moved: I1, o
     return ti.math.ivec2(counter[0], counter[1])
 
 
-@ti.kernel
+@kernel
 def _drop_moved(pairs: I2, n_pairs: ti.i32, edge: I2, moved: I1) -> ti.i32:
     """Drop the (edge, edge) pairs of ``pairs[:n_pairs]`` with a ``moved`` end, keeping the others in order;
     returns how many are kept."""

@@ -8,6 +8,7 @@ by ``box_cells`` (a cloth that blew up).
 import numpy as np
 import taichi as ti
 
+from physics.cloth.launch import kernel
 from physics.cloth.ndarrays import I1, V3
 
 MAX_SPAN = 256
@@ -50,7 +51,7 @@ def cells_of(x: ti.template(), t, pad, inv_cell):
     return box_cells(ti.min(a, b, c), ti.max(a, b, c), pad, inv_cell)
 
 
-@ti.kernel
+@kernel
 def bin_vertices(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids: I1):
     """Counting sort of the vertices by the bucket of their cell."""
     size = count.shape[0]
@@ -67,7 +68,7 @@ def bin_vertices(x: V3, inv_cell: ti.f32, start: I1, count: I1, cursor: I1, ids:
         ids[start[h] + ti.atomic_add(cursor[h], 1)] = i
 
 
-@ti.kernel
+@kernel
 def most_moved(x: V3, x_build: V3) -> ti.f32:
     """The largest distance (m) of a vertex from its position in ``x_build``."""
     most = 0.0

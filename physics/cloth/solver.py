@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 from physics.cloth.body_field import GRID, ORIGIN, body_distance, clear_of_body, project_out, settle
 from physics.cloth.collision import SpatialHash
+from physics.cloth.launch import kernel
 from physics.cloth.model import ClothModel
 from physics.cloth.ndarrays import F1, F4, I1, I2, I4, V3
 from physics.cloth.state import ClothState
@@ -38,7 +39,7 @@ thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dr
 that a taut edge on a convex part, a waistband round the hips, is left alone."""
 
 
-@ti.kernel
+@kernel
 def _predict(x: V3, v: V3, x_prev: V3, inv_mass: F1, lam_d: F1, lam_b: V3, push: F1,
              gravity: V3, dt: ti.f32, damping: ti.f32):
     for i in range(x.shape[0]):
@@ -53,7 +54,7 @@ def _predict(x: V3, v: V3, x_prev: V3, inv_mass: F1, lam_d: F1, lam_b: V3, push:
         lam_b[c] = ti.math.vec3(0.0)
 
 
-@ti.kernel
+@kernel
 def _project(x: V3, inv_mass: F1, push: F1,
              dist_idx: I2, dist_rest: F1, dist_alpha: F1, dist_seam: I1, dist_wsum: F1, n_dist: ti.i32,
              lam_d: F1, imp_d: V3,
@@ -91,7 +92,7 @@ def _project(x: V3, inv_mass: F1, push: F1,
             push[i] = ti.max(push[i], out.w)
 
 
-@ti.kernel
+@kernel
 def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32):
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
@@ -157,7 +158,7 @@ def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template
             ti.atomic_add(hits[ab[1]], 1.0)
 
 
-@ti.kernel
+@kernel
 def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, n_edges: ti.i32, n_dist: ti.i32,
             max_stretch: ti.f32, seam_scale: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32,
             near: F4, thickness: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
@@ -172,7 +173,7 @@ def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, n_edges:
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
 
 
-@ti.kernel
+@kernel
 def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
             friction: ti.f32, dt: ti.f32, motion: ti.f32) -> ti.i32:
     moving = 0
