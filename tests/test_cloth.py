@@ -293,24 +293,6 @@ def test_a_cloth_thrown_from_afar_is_caught_by_the_body(sphere):
     assert np.all(sphere.distance(x) > 0.0) and x[:, 1].max() > RADIUS
 
 
-def test_sweeps_in_one_launch_match_sweeps_one_by_one(sphere):
-    """Without cloth contacts the solver runs its sweeps 5 to a launch (7 = 5 + 2); with contacts that
-    find nothing (a flat square far from itself) it runs them one by one: the same positions. The
-    square starts squeezed by 10 % along x, so that every sweep moves it."""
-    v, t = square(9, 0.4, RADIUS + 0.02)
-    squeezed = v * [0.9, 1.0, 1.0]
-    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(len(v)), np.zeros(len(v)), sphere)
-
-    def run(iterations: int, hashed: bool) -> np.ndarray:
-        state = ClothState(model, positions=squeezed)
-        ClothSolver(model, substeps=6, iterations=iterations, self_collision=hashed).run(state, max_steps=3)
-        return state.positions()
-
-    fused, single, fewer = run(7, False), run(7, True), run(5, False)
-    np.testing.assert_allclose(fused, single, atol=1e-6)
-    assert np.abs(fused - fewer).max() > 1e-4  # the last two sweeps count
-
-
 def _scatter(x: V3, grid: GRID, ids: I1, scale: ti.f32, shift: ti.template(), out: F1) -> ti.math.ivec2:
     """Shared body of the two kernels below: every kind of argument the cloth kernels take."""
     total = 0

@@ -29,10 +29,6 @@ from physics.cloth.model import ClothModel
 from physics.cloth.ndarrays import F1, F4, I1, I2, I4, V3
 from physics.cloth.state import ClothState
 
-SWEEPS_PER_LAUNCH = 5
-"""Jacobi sweeps unrolled into one launch of ``_project`` when no contacts come between them: a launch
-costs about as much as a sweep over a few thousand vertices, and each unrolled sweep adds about a
-second of compilation."""
 EDGE_CLEARANCE = 0.25
 """Fraction of the cloth thickness that an edge's midpoint keeps from the body. It stays under the
 thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dress.thickness``), so
@@ -62,34 +58,33 @@ def _project(x: V3, inv_mass: F1, push: F1,
              lam_b: V3, imp_b: V3,
              vd_ptr: I1, vd_con: I1, vd_sign: F1, vb_ptr: I1, vb_con: I1, vb_coef: F1,
              grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32,
-             seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32, sweeps: ti.template()):
-    """``sweeps`` Jacobi sweeps in one launch (``SWEEPS_PER_LAUNCH``)."""
-    for _ in ti.static(range(sweeps)):
-        for c in range(n_dist):  # distance constraints: |xa - xb| = rest
-            ab = dist_idx[c]
-            d = x[ab[0]] - x[ab[1]]
-            length = d.norm()
-            rest = dist_rest[c] * (seam_scale if dist_seam[c] else 1.0)
-            at = dist_alpha[c] * inv_dt2
-            dl = -relaxation * (length - rest + at * lam_d[c]) / (dist_wsum[c] + at)
-            lam_d[c] += dl
-            imp_d[c] = dl * d / length if length > 1e-9 else ti.math.vec3(0.0)
-        for c in range(n_bend):  # isometric bending: the edge's curvature vector = 0
-            ids, k = bend_idx[c], bend_coef[c]
-            cv = k[0] * x[ids[0]] + k[1] * x[ids[1]] + k[2] * x[ids[2]] + k[3] * x[ids[3]]
-            at = bend_alpha * inv_dt2
-            dl = -(cv + at * lam_b[c]) / (bend_wsum[c] + at)
-            lam_b[c] += dl
-            imp_b[c] = dl
-        for i in range(x.shape[0]):  # gather each vertex's corrections, then keep it out of the body
-            dp = ti.math.vec3(0.0)
-            for e in range(vd_ptr[i], vd_ptr[i + 1]):
-                dp += vd_sign[e] * imp_d[vd_con[e]]
-            for e in range(vb_ptr[i], vb_ptr[i + 1]):
-                dp += vb_coef[e] * imp_b[vb_con[e]]
-            out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + inv_mass[i] * dp)
-            x[i] = out.xyz
-            push[i] = ti.max(push[i], out.w)
+             seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
+    """One Jacobi sweep."""
+    for c in range(n_dist):  # distance constraints: |xa - xb| = rest
+        ab = dist_idx[c]
+        d = x[ab[0]] - x[ab[1]]
+        length = d.norm()
+        rest = dist_rest[c] * (seam_scale if dist_seam[c] else 1.0)
+        at = dist_alpha[c] * inv_dt2
+        dl = -relaxation * (length - rest + at * lam_d[c]) / (dist_wsum[c] + at)
+        lam_d[c] += dl
+        imp_d[c] = dl * d / length if length > 1e-9 else ti.math.vec3(0.0)
+    for c in range(n_bend):  # isometric bending: the edge's curvature vector = 0
+        ids, k = bend_idx[c], bend_coef[c]
+        cv = k[0] * x[ids[0]] + k[1] * x[ids[1]] + k[2] * x[ids[2]] + k[3] * x[ids[3]]
+        at = bend_alpha * inv_dt2
+        dl = -(cv + at * lam_b[c]) / (bend_wsum[c] + at)
+        lam_b[c] += dl
+        imp_b[c] = dl
+    for i in range(x.shape[0]):  # gather each vertex's corrections, then keep it out of the body
+        dp = ti.math.vec3(0.0)
+        for e in range(vd_ptr[i], vd_ptr[i + 1]):
+            dp += vd_sign[e] * imp_d[vd_con[e]]
+        for e in range(vb_ptr[i], vb_ptr[i + 1]):
+            dp += vb_coef[e] * imp_b[vb_con[e]]
+        out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + inv_mass[i] * dp)
+        x[i] = out.xyz
+        push[i] = ti.max(push[i], out.w)
 
 
 @kernel
@@ -274,16 +269,15 @@ class ClothSolver:
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
                      self._gravity, h, m.material.damping)
             scale = self.seam_scale()
-            sweeps = 1 if self.hash is not None else SWEEPS_PER_LAUNCH  # the contacts follow each sweep
-            for it in range(0, self.iterations, sweeps):
+            for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
                          m.dist_idx, m.dist_rest, m.dist_alpha, m.dist_seam, m.dist_wsum, m.n_dist,
                          self.lam_d, self.imp_d,
                          m.bend_idx, m.bend_coef, m.bend_wsum, m.n_bend, m.bend_alpha, self.lam_b, self.imp_b,
                          m.vd_ptr, m.vd_con, m.vd_sign, m.vb_ptr, m.vb_con, m.vb_coef,
                          m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness, scale, 1.0 / (h * h),
-                         self.relaxation, min(sweeps, self.iterations - it))
-                if self.hash is not None:
+                         self.relaxation)
+                if self.hash is not None:  # the contacts follow each sweep
                     last = it == self.iterations - 1
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
                     self.correct(state, self.hash.dp, self.hash.hits)
