@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 from kb.errors import InputError
 from physics.meshing import GarmentMesh, mesh_garment
 from physics.render import contact_sheet
-from seamantic.dress import LAYERING_EVERY, DressResult, body_scene, dressed_garments, load_outfit
+from seamantic.dress import DressResult, body_scene, dressed_garments, load_outfit
 from seamantic.dress import dress as dress_outfit
 from seamantic.pipeline import DRESS_BODY
 
@@ -44,15 +44,13 @@ MAX_STEPS = 90
 
 
 def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
-                  names: Iterable[str] = SCENARIOS, self_collision: bool = False, edge_contacts: str = "garments",
+                  names: Iterable[str] = SCENARIOS, self_collision: bool = True, edge_contacts: str = "garments",
                   metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
-                  workers: int = 1, layering_every: int = LAYERING_EVERY) -> dict[str, DressResult]:
+                  workers: int = 1) -> dict[str, DressResult]:
     """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.
 
     ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
-    (off by default: the coarse demo relies on the layering pass and pre-positioning to keep the
-    garments apart, at a sixth of the cost) and ``edge_contacts`` which edges they check edge to edge
-    (``seamantic.dress.dress``), and ``layering_every`` how often the pass runs. A scenario whose order
+    and ``edge_contacts`` which edges they check edge to edge (``seamantic.dress.dress``). A scenario whose order
     switches (Fig. 8) switches at its outfit's step or after ``max_steps``, whichever comes first, and
     then drapes ``max_steps`` more.
     ``progress(name, step, frame)`` sees every recorded frame. ``workers`` > 1 dresses that many
@@ -65,8 +63,7 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
         if name not in SCENARIOS:
             raise InputError(f"unknown scenario {name!r} (one of {', '.join(SCENARIOS)})")
     settings = dict(semantic=semantic, edge_length=edge_length, max_steps=max_steps, self_collision=self_collision,
-                    edge_contacts=edge_contacts, metrics_every=metrics_every,
-                    layering_every=layering_every)
+                    edge_contacts=edge_contacts, metrics_every=metrics_every)
     if workers <= 1:
         return {name: _dress_scenario(name, Path(out) / name, settings, progress) for name in names}
     longest_first = sorted(names, key=lambda n: load_outfit(n).switch is None)

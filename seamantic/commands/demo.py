@@ -24,13 +24,11 @@ from seamantic.pipeline import import_with_geometry, infer
 HELP = ("build, validate, classify and order the bundled library, dress the paper's scenarios; "
         "write the results and a contact sheet under --out")
 DEMO_STEPS = 40
-"""Drape steps per scenario in the demo (coarse, to finish in about two minutes on 2 cores)."""
+"""Drape steps per scenario in the demo (coarse, with the cloth contacts and the layering pass as
+``seamantic dress`` runs them: about 90 s in all on 2 cores)."""
 DEMO_EVERY = 5
 """Steps between the frames the demo's drapes record (each frame's layering metrics cost about a
 quarter of a second at 3 cm; the last step is always recorded)."""
-DEMO_LAYERING_EVERY = 4
-"""Substeps between runs of the layering pass in the demo's drapes, which run without the cloth contacts:
-every 4th keeps the demo within its two minutes (on every 2nd it took 134 s against 106 s)."""
 DEMO_WORKERS = 2
 """Scenarios dressed at a time, each in its own process: on 2 cores two coarse drapes take about two
 thirds of the time of one after the other."""
@@ -91,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         from seamantic.scenarios import contact_sheet_png, run_scenarios  # Taichi: only when draping
 
         results = run_scenarios(out / "scenarios", max_steps=args.steps, metrics_every=DEMO_EVERY,
-                                workers=DEMO_WORKERS, layering_every=DEMO_LAYERING_EVERY)
+                                workers=DEMO_WORKERS)
         for name, r in results.items():
             print(f"dress     {name:<8} {r.steps} steps ({r.stopped_by}), layer violation "
                   f"{r.extra['layer_violation_pct']:.2f} %, cloth intersections "
