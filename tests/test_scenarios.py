@@ -62,12 +62,12 @@ def order(dressed, name, outer, inner):
 
 KNOWN = {
     "fig5": "the shirt may cross the trousers' waistband where it is tucked in (benchmarks/scenario_reliability.py, "
-            "the pass every 2nd substep: 4 of 4 runs of 60 steps ended clean; with it every 4th, 5 of 6)",
+            "the pass every 2nd substep: 10 of 10 runs of 60 steps ended clean; with it every 4th, 5 of 6)",
     "fig6": "the shirt's right cuff may cross the pullover's while the seams close (benchmarks/scenario_reliability.py, "
-            "the pass every 2nd substep: 7 of 8 runs of 60 steps ended clean, 1 with 41 pairs at the right cuff; "
+            "the pass every 2nd substep: 19 of 20 runs of 60 steps ended clean, 1 with 41 pairs at the right cuff; "
             "with it every 4th, 4 of 6, the crossings at the waistband's sides)",
     "fig8": "after the switch, crossings at the hips may come and go (benchmarks/scenario_reliability.py, the pass "
-            "every 2nd substep: 3 of 3 runs clean, no frame crossed; with it every 4th, 3 of 4, 3 pairs by the right "
+            "every 2nd substep: 7 of 7 runs clean, no frame crossed; with it every 4th, 3 of 4, 3 pairs by the right "
             "waist-to-hip point)",
 }
 """Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
