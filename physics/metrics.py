@@ -40,11 +40,11 @@ def has_nan(positions: np.ndarray) -> bool:
     return not bool(np.isfinite(positions).all())
 
 
-def edges_through_body(positions: np.ndarray, edges: np.ndarray, sdf: SDF,
-                       body_mesh: trimesh.Trimesh | None = None, samples: int = 8) -> int:
-    """Cloth edges with both endpoints outside the body that pass through it: the SDF at
-    ``samples`` interior points finds the suspects, an exact ray test on ``body_mesh`` (if given)
-    confirms them."""
+def body_piercing_edges(positions: np.ndarray, edges: np.ndarray, sdf: SDF,
+                        body_mesh: trimesh.Trimesh | None = None, samples: int = 8) -> np.ndarray:
+    """Indices of the cloth edges with both endpoints outside the body that pass through it: the
+    SDF at ``samples`` interior points finds the suspects, an exact ray test on ``body_mesh`` (if
+    given) confirms them."""
     a, b = positions[edges[:, 0]], positions[edges[:, 1]]
     outside = (sdf.distance(a) > 0) & (sdf.distance(b) > 0)
     t = np.linspace(0.0, 1.0, samples + 2)[1:-1]
@@ -52,12 +52,18 @@ def edges_through_body(positions: np.ndarray, edges: np.ndarray, sdf: SDF,
     dips = sdf.distance(inner.reshape(-1, 3)).reshape(len(edges), samples).min(axis=1) < 0
     suspects = np.flatnonzero(outside & dips)
     if body_mesh is None or len(suspects) == 0:
-        return len(suspects)
+        return suspects
     d = b[suspects] - a[suspects]
     length = np.linalg.norm(d, axis=1)
     locations, ray, _ = body_mesh.ray.intersects_location(a[suspects], d / length[:, None])
     hit = np.linalg.norm(locations - a[suspects][ray], axis=1) <= length[ray]
-    return len(np.unique(ray[hit]))
+    return suspects[np.unique(ray[hit])]
+
+
+def edges_through_body(positions: np.ndarray, edges: np.ndarray, sdf: SDF,
+                       body_mesh: trimesh.Trimesh | None = None, samples: int = 8) -> int:
+    """How many cloth edges pass through the body (``body_piercing_edges``)."""
+    return len(body_piercing_edges(positions, edges, sdf, body_mesh, samples))
 
 
 @dataclass
