@@ -47,8 +47,9 @@ LIMB_RADIUS = 0.03
 """The smallest body radius that a coarse cloth mesh must wrap without cutting into it, metres."""
 LAYERING_EVERY = 2
 """Substeps between runs of the semantic layering pass (twice that while it finds the layering clean): on
-every 2nd, Fig. 6 at 3 cm ended clean in 19 of 20 runs and never crossed at the waistband, against 4 of 6
-on every 4th (README, Semantic layering and Scenario reliability), for some 20 % more time per drape."""
+every 2nd, Fig. 6 at 3 cm ended with no crossing in 25 of 28 runs and never crossed at the waistband,
+against 4 of 6 on every 4th (README, Semantic layering and Scenario reliability), for some 20 % more time
+per drape."""
 
 Metric = Callable[[ClothModel, np.ndarray], dict[str, float]]
 """A drape metric: named values of the model at positions (n, 3, metres)."""
