@@ -79,6 +79,33 @@ def test_two_squares_sewn_along_an_edge_close_the_seam(sphere):
     assert penetration_percent(state.positions(), sphere) <= 1.0
 
 
+def test_seams_close_layer_by_layer(sphere):
+    """Two sewn pairs of squares, apart, on layers 0 and 1: the inner pair's seam closes first, the outer
+    one's starts later and closes by the end of the ramp (an outer sleeve closes round a sewn inner one)."""
+    a, t = square(6, 0.1, 0.3, x0=-0.06)
+    b, _ = square(6, 0.1, 0.3, x0=0.06)
+    v = np.vstack([a, b, a + [0.0, 0.0, 0.3], b + [0.0, 0.0, 0.3]])
+    seam = np.column_stack([np.arange(30, 36), 36 + np.arange(6)])  # a's +x edge to b's -x edge
+    seams = np.vstack([seam, seam + 72])
+    layer = np.repeat([0, 1], 72)
+    model = ClothModel(v, np.vstack([t + k * 36 for k in range(4)]), seams, layer, layer, sphere)
+    assert model.seam_stages == 2
+    solver = ClothSolver(model, substeps=6, iterations=8, gravity=(0.0, 0.0, 0.0), seam_ramp=0.4, self_collision=False)
+    state = ClothState(model)
+    gaps = []
+    for _ in range(30):
+        solver.step(state)
+        x = state.positions()
+        gaps.append([np.linalg.norm(x[s[:, 0]] - x[s[:, 1]], axis=1).max() for s in (seam, seam + 72)])
+    inner, outer = np.array(gaps).T
+    start = 0.02  # the initial gap, m
+    assert np.all(inner <= outer + 1e-4)
+    closed = int(np.argmax(inner < 0.002))
+    assert 0 < closed < 24 and outer[closed] > 0.15 * start
+    assert outer[2] > 0.99 * start > inner[2]  # the outer seam has not started yet
+    assert outer[-1] < 0.002 and solver.seam_scale() == 0.0
+
+
 def test_denim_sags_less_than_knit(sphere):
     v, t = square(17, 0.5, RADIUS + 0.02)
     sag = {}

@@ -86,7 +86,9 @@ class ClothModel:
     Args:
         vertices: (n, 3) initial positions, metres (the pre-positioned garments).
         triangles: (m, 3) vertex ids.
-        seam_pairs: (k, 2) vertex ids sewn together; their gap closes over the solver's seam ramp.
+        seam_pairs: (k, 2) vertex ids sewn together; their gap closes over the solver's seam ramp, in
+            sewing stages: a seam's stage is its higher end's initial layer's rank among the seams'
+            (``seam_stages`` of them), the lowest layer's seams first.
         garment_id: (n,) which garment each vertex belongs to.
         layer: (n,) layer number per vertex (0 = innermost); updatable with :meth:`set_layer`.
         sdf: the body's signed distance grid (``physics.sdf.SDF``: ``origin`` (3,), ``spacing`` m,
@@ -139,8 +141,12 @@ class ClothModel:
         rest_len = np.concatenate([np.linalg.norm(rest[edges[:, 0]] - rest[edges[:, 1]], axis=1),
                                    np.linalg.norm(self.vertices[self.seam_pairs[:, 0]]
                                                   - self.vertices[self.seam_pairs[:, 1]], axis=1)])
-        is_seam = np.r_[np.zeros(len(edges)), np.ones(len(self.seam_pairs))].astype(np.int32)
-        alpha = np.where(is_seam == 1, 0.0, self.material.stretch_compliance)
+        # dist_seam: 0 for a cloth edge, 1 + its sewing stage for a seam
+        seam_layer = np.asarray(layer)[self.seam_pairs].max(axis=1)
+        stages, stage = np.unique(seam_layer, return_inverse=True)
+        self.seam_stages = max(len(stages), 1)
+        is_seam = np.r_[np.zeros(len(edges)), 1 + stage.ravel()].astype(np.int32)
+        alpha = np.where(is_seam > 0, 0.0, self.material.stretch_compliance)
         # Jacobi with mass splitting: a constraint sees a vertex's mass divided by the number of
         # constraints of its kind (distance or bending) at that vertex
         dist_wsum = (np.bincount(dist.ravel(), minlength=n) * w)[dist].sum(axis=1)

@@ -1,15 +1,20 @@
 """XPBD cloth solver (small steps, Jacobi projection with mass splitting) on Taichi.
 
 Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps over the distance
-constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0 over
-``seam_ramp`` seconds, then held at 0) and the isometric bending constraints, each sweep ending with
-the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
+constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0, then held
+at 0, in sewing stages by layer within ``seam_ramp`` seconds) and the isometric bending constraints,
+each sweep ending with the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
 found through the spatial hash (its candidate pairs found anew once a vertex has moved past their
 slack; the edge–edge contacts in the last sweep only, with the friction); then the cloth edges' strain limited to the material's
 ``max_stretch``; then the edges' midpoints kept out of the body (an edge across a concave part, its
 ends outside); then the seams projected once more on their own, without mass splitting, so that a seam
 under load holds; then the ``post_collision_passes`` (the hook for the semantic layering); then Coulomb
 friction against the body and the velocity update. Units: metres, seconds, kilograms.
+
+Sewing stages: the seams of the lowest layer close first, those of each layer over it a little later
+(``STAGE_LAG``), as a body is dressed garment by garment, so that an outer sleeve closes round an inner
+one already sewn, not through its closing seam (``ClothModel.seam_stages``). Each stage's ramp is
+``seam_ramp / (1 + (stages - 1) STAGE_LAG)``, so the last one closes at ``seam_ramp``.
 """
 
 
@@ -29,6 +34,10 @@ from physics.cloth.model import ClothModel
 from physics.cloth.ndarrays import F1, F4, I1, I2, I4, V3
 from physics.cloth.state import ClothState
 
+STAGE_LAG = 0.25
+"""A sewing stage starts closing its seams this fraction of a stage's ramp after the one before it. With
+0.5, Fig. 6's four stages each closed 2.5 times faster than the whole ramp, and one of 8 runs ended with
+the shirt through the trousers' waistband (README, Scenario reliability)."""
 EDGE_CLEARANCE = 0.25
 """Fraction of the cloth thickness that an edge's midpoint keeps from the body. It stays under the
 thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dress.thickness``), so
@@ -58,13 +67,13 @@ def _project(x: V3, inv_mass: F1, push: F1,
              lam_b: V3, imp_b: V3,
              vd_ptr: I1, vd_con: I1, vd_sign: F1, vb_ptr: I1, vb_con: I1, vb_coef: F1,
              grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32,
-             seam_scale: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
+             seam_time: ti.f32, seam_ramp: ti.f32, seam_lag: ti.f32, inv_dt2: ti.f32, relaxation: ti.f32):
     """One Jacobi sweep."""
     for c in range(n_dist):  # distance constraints: |xa - xb| = rest
         ab = dist_idx[c]
         d = x[ab[0]] - x[ab[1]]
         length = d.norm()
-        rest = dist_rest[c] * (seam_scale if dist_seam[c] else 1.0)
+        rest = dist_rest[c] * seam_closure(dist_seam[c], seam_time, seam_ramp, seam_lag)
         at = dist_alpha[c] * inv_dt2
         dl = -relaxation * (length - rest + at * lam_d[c]) / (dist_wsum[c] + at)
         lam_d[c] += dl
@@ -91,6 +100,16 @@ def _project(x: V3, inv_mass: F1, push: F1,
 def apply_corrections(x: V3, dp: V3, hits: F1, push: F1, grid: GRID, origin: ORIGIN,
                       inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32):
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
+
+
+@ti.func
+def seam_closure(seam, time, ramp, lag):
+    """A distance constraint's rest length as a fraction of its rest: 1 for a cloth edge (``seam`` 0),
+    for a seam of sewing stage ``seam`` - 1 its gap's share still open at ``time`` (s)."""
+    scale = 1.0
+    if seam > 0:
+        scale = ti.min(1.0, ti.max(0.0, 1.0 - (time - lag * (seam - 1)) / ramp))
+    return scale
 
 
 @ti.func
@@ -127,10 +146,12 @@ def edge_contacts(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.templa
 
 
 @ti.func
-def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template(), dist_rest: ti.template(), first,
-                last, scale, longer_only: ti.template(), dp: ti.template(), hits: ti.template()):
+def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template(), dist_rest: ti.template(),
+                dist_seam: ti.template(), first, last, scale, seam_time, seam_ramp, seam_lag,
+                longer_only: ti.template(), dp: ti.template(), hits: ti.template()):
     """The distance constraints ``first``..``last`` projected each on its own (no mass splitting) to
-    ``scale`` times their rest length, the ends sharing the correction by inverse mass; with
+    ``scale`` times their rest length (a seam's as far as its stage has closed it at ``seam_time``,
+    ``seam_closure``), the ends sharing the correction by inverse mass; with
     ``longer_only`` only those longer than that are shortened. Two uses:
 
     - the seams at their (ramped) rest length, once more after the sweeps, so that a seam under load holds;
@@ -143,7 +164,7 @@ def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template
         ab = dist_idx[c]
         d = x[ab[0]] - x[ab[1]]
         length = d.norm()
-        target = scale * dist_rest[c]
+        target = scale * seam_closure(dist_seam[c], seam_time, seam_ramp, seam_lag) * dist_rest[c]
         wa, wb = inv_mass[ab[0]], inv_mass[ab[1]]
         if length > (target if ti.static(longer_only) else 1e-9) and wa + wb > 0.0:
             corr = (length - target) / (length * (wa + wb)) * d
@@ -154,17 +175,20 @@ def fit_lengths(x: ti.template(), inv_mass: ti.template(), dist_idx: ti.template
 
 
 @kernel
-def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, n_edges: ti.i32, n_dist: ti.i32,
-            max_stretch: ti.f32, seam_scale: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, lip: ti.f32,
-            near: F4, thickness: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
+def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, dist_seam: I1, n_edges: ti.i32, n_dist: ti.i32,
+            max_stretch: ti.f32, seam_time: ti.f32, seam_ramp: ti.f32, seam_lag: ti.f32, grid: GRID, origin: ORIGIN,
+            inv_h: ti.f32, lip: ti.f32, near: F4, thickness: ti.f32, clearance: ti.f32, dp: V3, hits: F1):
     """After the sweeps, each followed by its correction (``settle``): the cloth edges' strain limited
     to ``max_stretch``, their midpoints kept ``clearance`` (m) out of the body, and the seams (the
-    distance constraints from ``n_edges`` on) fitted to ``seam_scale`` times their rest length."""
-    fit_lengths(x, inv_mass, dist_idx, dist_rest, 0, n_edges, max_stretch, True, dp, hits)
+    distance constraints from ``n_edges`` on) fitted to their rest length as far as their sewing stage
+    has closed it at ``seam_time`` (``seam_closure``)."""
+    fit_lengths(x, inv_mass, dist_idx, dist_rest, dist_seam, 0, n_edges, max_stretch, seam_time, seam_ramp, seam_lag,
+                True, dp, hits)
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
     edge_contacts(x, inv_mass, dist_idx, n_edges, grid, origin, inv_h, lip, near, clearance, dp, hits)
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
-    fit_lengths(x, inv_mass, dist_idx, dist_rest, n_edges, n_dist, seam_scale, False, dp, hits)
+    fit_lengths(x, inv_mass, dist_idx, dist_rest, dist_seam, n_edges, n_dist, 1.0, seam_time, seam_ramp, seam_lag,
+                False, dp, hits)
     settle(x, dp, hits, push, grid, origin, inv_h, lip, near, thickness)
 
 
@@ -208,7 +232,8 @@ class ClothSolver:
     Args:
         dt: step (frame) length, s. ``substeps`` XPBD substeps per step, ``iterations`` Jacobi
             sweeps per substep.
-        gravity: m/s². ``seam_ramp``: seconds over which seam gaps close.
+        gravity: m/s². ``seam_ramp``: seconds within which seam gaps close, stage by stage (module
+            docstring).
         self_collision: cloth–cloth and self contacts through the spatial hash. ``edge_edge``: which
             edges its edge–edge contacts check (``physics.cloth.collision.EDGE_MODES``).
         relaxation: over-relaxation of the Jacobi distance-constraint sweeps (1 = none).
@@ -249,9 +274,16 @@ class ClothSolver:
     def gravity(self, value: tuple[float, float, float]) -> None:
         self._gravity.from_numpy(np.asarray(value, dtype=np.float32).reshape(1, 3))
 
+    def stage_ramp(self) -> tuple[float, float]:
+        """Seconds over which one sewing stage's seams close, and between the starts of two stages: the
+        last stage closes at ``seam_ramp``, each starting ``STAGE_LAG`` of a ramp after the one before."""
+        ramp = self.seam_ramp / (1.0 + (self.model.seam_stages - 1) * STAGE_LAG)
+        return max(ramp, 1e-9), STAGE_LAG * ramp
+
     def seam_scale(self) -> float:
-        """Current seam rest length as a fraction of the initial gap (1 → 0 over the ramp)."""
-        return max(0.0, 1.0 - self.time / self.seam_ramp) if self.seam_ramp > 0 else 0.0
+        """The last sewing stage's seam rest length as a fraction of the initial gap (1 → 0 over its ramp)."""
+        ramp, lag = self.stage_ramp()
+        return min(1.0, max(0.0, 1.0 - (self.time - lag * (self.model.seam_stages - 1)) / ramp))
 
     def correct(self, state: ClothState, dp, hits) -> None:
         """Move each vertex by the mean of its summed corrections ``dp`` over ``hits`` (where
@@ -268,21 +300,21 @@ class ClothSolver:
         for _ in range(self.substeps):
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
                      self._gravity, h, m.material.damping)
-            scale = self.seam_scale()
+            ramp, lag = self.stage_ramp()
             for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
                          m.dist_idx, m.dist_rest, m.dist_alpha, m.dist_seam, m.dist_wsum, m.n_dist,
                          self.lam_d, self.imp_d,
                          m.bend_idx, m.bend_coef, m.bend_wsum, m.n_bend, m.bend_alpha, self.lam_b, self.imp_b,
                          m.vd_ptr, m.vd_con, m.vd_sign, m.vb_ptr, m.vb_con, m.vb_coef,
-                         m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness, scale, 1.0 / (h * h),
+                         m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness, self.time, ramp, lag, 1.0 / (h * h),
                          self.relaxation)
                 if self.hash is not None:  # the contacts follow each sweep
                     last = it == self.iterations - 1
                     self.hash.contacts(state.x, state.x_prev, m.material.friction if last else 0.0, edges=last)
                     self.correct(state, self.hash.dp, self.hash.hits)
-            _limits(state.x, m.inv_mass, self.push, m.dist_idx, m.dist_rest, m.n_dist - self.n_seam, m.n_dist,
-                    m.material.max_stretch, scale, m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness,
+            _limits(state.x, m.inv_mass, self.push, m.dist_idx, m.dist_rest, m.dist_seam, m.n_dist - self.n_seam, m.n_dist,
+                    m.material.max_stretch, self.time, ramp, lag, m.sdf_values, m.sdf_origin, inv_h, lip, self.near, m.thickness,
                     EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
             for post in self.post_collision_passes:
                 post(self, state)
