@@ -3,8 +3,8 @@
 Per substep: predict under gravity and damping; ``iterations`` Jacobi sweeps over the distance
 constraints (edges: stretch and shear; seams: rest length ramped from the initial gap to 0, then held
 at 0, in sewing stages by layer within ``seam_ramp`` seconds) and the isometric bending constraints,
-each sweep ending with the body projection (out of the SDF to ``thickness``) and a pass over the cloth–cloth/self contacts
-found through the spatial hash (its candidate pairs found anew once a vertex has moved past their
+each sweep ending with the body projection (out of the SDF to ``thickness``) and a pass over the
+cloth–cloth/self contacts found through the spatial hash (its candidate pairs found anew once a vertex has moved past their
 slack; the edge–edge contacts in the last sweep only, with the friction); then the cloth edges' strain limited to the material's
 ``max_stretch``; then the edges' midpoints kept out of the body (an edge across a concave part, its
 ends outside); then the seams projected once more on their own, without mass splitting, so that a seam
@@ -108,7 +108,9 @@ def seam_closure(seam, time, ramp, lag):
     for a seam of sewing stage ``seam`` - 1 its gap's share still open at ``time`` (s)."""
     scale = 1.0
     if seam > 0:
-        scale = ti.min(1.0, ti.max(0.0, 1.0 - (time - lag * (seam - 1)) / ramp))
+        scale = 0.0
+        if ramp > 0.0:
+            scale = ti.min(1.0, ti.max(0.0, 1.0 - (time - lag * (seam - 1)) / ramp))
     return scale
 
 
@@ -277,13 +279,13 @@ class ClothSolver:
     def stage_ramp(self) -> tuple[float, float]:
         """Seconds over which one sewing stage's seams close, and between the starts of two stages: the
         last stage closes at ``seam_ramp``, each starting ``STAGE_LAG`` of a ramp after the one before."""
-        ramp = self.seam_ramp / (1.0 + (self.model.seam_stages - 1) * STAGE_LAG)
-        return max(ramp, 1e-9), STAGE_LAG * ramp
+        ramp = max(self.seam_ramp, 0.0) / (1.0 + (self.model.seam_stages - 1) * STAGE_LAG)
+        return ramp, STAGE_LAG * ramp
 
     def seam_scale(self) -> float:
         """The last sewing stage's seam rest length as a fraction of the initial gap (1 → 0 over its ramp)."""
         ramp, lag = self.stage_ramp()
-        return min(1.0, max(0.0, 1.0 - (self.time - lag * (self.model.seam_stages - 1)) / ramp))
+        return min(1.0, max(0.0, 1.0 - (self.time - lag * (self.model.seam_stages - 1)) / ramp)) if ramp > 0 else 0.0
 
     def correct(self, state: ClothState, dp, hits) -> None:
         """Move each vertex by the mean of its summed corrections ``dp`` over ``hits`` (where
