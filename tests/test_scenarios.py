@@ -64,9 +64,10 @@ KNOWN = {
     "fig5": "the shirt may cross the trousers' waistband where it is tucked in (benchmarks/scenario_reliability.py, "
             "the pass every 2nd substep: 10 of 10 runs of 60 steps ended clean, and 10 of 10 with the sewing stages; "
             "with it every 4th, 5 of 6)",
-    "fig6": "the shirt's right sleeve may cross the pullover's while the seams close (benchmarks/scenario_reliability.py, "
-            "the pass every 2nd substep and the sewing stages: 23 of 24 runs of 60 steps ended clean, 1 with 2 pairs "
-            "at the waistband's left side; without the stages 25 of 28, 3 with 22-41 pairs on the right forearm; "
+    "fig6": "the shirt may cross the trousers' waistband at its sides, and before the sewing stages the pullover's right "
+            "sleeve (benchmarks/scenario_reliability.py, "
+            "the pass every 2nd substep and the sewing stages: 29 of 32 runs of 60 steps ended clean, 3 with 2 pairs "
+            "at the waistband's sides; without the stages 25 of 28, 3 with 22-41 pairs on the right forearm; "
             "with the pass every 4th, 4 of 6, the crossings at the waistband's sides)",
     "fig8": "after the switch, crossings at the hips may come and go (benchmarks/scenario_reliability.py, the pass "
             "every 2nd substep: 7 of 7 runs clean, and 8 of 8 with the sewing stages, no frame crossed; with it "
@@ -95,7 +96,7 @@ PIERCED = {
     "fig6": "the pullover's right sleeve may close over the shirt's and be pulled through the forearm with it "
             "(benchmarks/scenario_reliability.py: before the sewing stages, 6 of 8 runs ended with no edge through "
             "the body, the other two with 6 pullover edges on the right forearm, where the sleeves crossed; with "
-            "them, 24 of 24 ended with none)",
+            "them, 32 of 32 ended with none)",
 }
 """Scenarios that may end with cloth edges through the body, and why (the pullover's cuffs were widened
 once, when its right cuff had been pulled through the wrist in 5 of 8 runs)."""

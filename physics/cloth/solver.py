@@ -35,9 +35,10 @@ from physics.cloth.ndarrays import F1, F4, I1, I2, I4, V3
 from physics.cloth.state import ClothState
 
 STAGE_LAG = 0.25
-"""A sewing stage starts closing its seams this fraction of a stage's ramp after the one before it. With
-0.5, Fig. 6's four stages each closed 2.5 times faster than the whole ramp, and one of 8 runs ended with
-the shirt through the trousers' waistband (README, Scenario reliability)."""
+"""A sewing stage starts closing its seams this fraction of a stage's ramp after the one before it. Fig.
+6's four stages each close 1.75 times faster than the whole ramp (2.5 times with 0.5); the faster
+trousers' seams are the likely link to its waistband crossings, 3 of 32 runs against none of 28
+before the stages (README, Scenario reliability)."""
 EDGE_CLEARANCE = 0.25
 """Fraction of the cloth thickness that an edge's midpoint keeps from the body. It stays under the
 thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dress.thickness``), so
