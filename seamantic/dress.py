@@ -178,8 +178,9 @@ def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray, se
 
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
-          semantic: bool = True, arch: str = "cpu", progress: Callable[[int, dict], None] | None = None,
-          substeps: int = 40, iterations: int = 2, self_collision: bool = True, layering_every: int = LAYERING_EVERY,
+          semantic: bool = True, arch: str = "cpu", reproducible: bool = False,
+          progress: Callable[[int, dict], None] | None = None, substeps: int = 40, iterations: int = 2,
+          self_collision: bool = True, layering_every: int = LAYERING_EVERY,
           edge_contacts: str = "garments", metrics: Sequence[Metric] = (layering_metrics,),
           metrics_every: int = 1, grade: bool = True, switch_at: int | None = None) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
@@ -188,7 +189,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     else ``mannequin:M``. With ``grade`` the patterns, drafted for GarmentCode's mean body, are first
     graded to the body (``dressed_garments``). Garments are meshed at ``edge_length`` metres,
     pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
-    per step of 1/60 s;
+    per step of 1/60 s, on Taichi's ``arch`` (``reproducible``: one CPU thread, IEEE arithmetic, the
+    same result bit for bit on every run; see ``physics.cloth.init``);
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
     while it finds the layering clean), and the cloth contacts between layers that do not interleave
     there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``).
@@ -211,7 +213,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         raise InputError(f"{outfit.path}: no order switch to move to step {switch_at}" if outfit.switch is None
                          else f"the switch step must be at least 1, got {switch_at}")
     spec = body or outfit.body or DRESS_BODY
-    init(arch)
+    init(arch, reproducible)
     person, hulls, sdf = body_scene(spec)
     garments, graded = dressed_garments(outfit, spec, grade)
     layers = outfit_layers(outfit)

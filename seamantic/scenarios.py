@@ -46,7 +46,7 @@ MAX_STEPS = 90
 def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LENGTH, max_steps: int = MAX_STEPS,
                   names: Iterable[str] = SCENARIOS, self_collision: bool = True, edge_contacts: str = "garments",
                   metrics_every: int = 1, progress: Callable[[str, int, dict], None] | None = None,
-                  workers: int = 1) -> dict[str, DressResult]:
+                  workers: int = 1, reproducible: bool = False) -> dict[str, DressResult]:
     """Dress each of ``names`` (keys of ``SCENARIOS``) into ``out/<name>/`` and return its result.
 
     ``semantic`` switches the semantic layering pass; ``self_collision`` the solver's cloth contacts
@@ -56,14 +56,15 @@ def run_scenarios(out: Path, semantic: bool = True, edge_length: float = EDGE_LE
     ``progress(name, step, frame)`` sees every recorded frame. ``workers`` > 1 dresses that many
     scenarios at a time, each in a process of its own (a coarse drape's kernels are too short to keep
     two cores busy); ``progress`` then sees a scenario's frames once it is done, and the scenarios
-    that switch order, which drape twice as long, start first.
+    that switch order, which drape twice as long, start first. ``reproducible`` drapes on one CPU
+    thread with IEEE arithmetic, the same bit for bit on every run (``physics.cloth.init``).
     """
     names = list(names)
     for name in names:
         if name not in SCENARIOS:
             raise InputError(f"unknown scenario {name!r} (one of {', '.join(SCENARIOS)})")
     settings = dict(semantic=semantic, edge_length=edge_length, max_steps=max_steps, self_collision=self_collision,
-                    edge_contacts=edge_contacts, metrics_every=metrics_every)
+                    edge_contacts=edge_contacts, metrics_every=metrics_every, reproducible=reproducible)
     if workers <= 1:
         return {name: _dress_scenario(name, Path(out) / name, settings, progress) for name in names}
     longest_first = sorted(names, key=lambda n: load_outfit(n).switch is None)

@@ -3,12 +3,17 @@
 The suite runs on two workers (pytest-xdist, ``--dist loadgroup``, see pyproject.toml): the tests of a
 costly module-wide fixture are kept on one worker (``pytest.mark.xdist_group``), the others are
 spread one by one. Those modules are collected first, so that the longest groups (the scenario
-drapes, two of some 5 minutes each) start at once, one on each worker, and the rest fill in."""
+drapes, two of some 5 minutes each) start at once, one on each worker, and the rest fill in.
+
+Each worker runs Taichi reproducibly (one thread, IEEE arithmetic: ``physics.cloth.init``), so a test of
+a drape's outcome passes or fails the same way on every run."""
 
 import os
 from pathlib import Path
 
 import pytest
+
+from physics.cloth import init
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = Path(os.environ.get("SEAMANTIC_SHARED_DATA", ROOT.parent / "shared" / "data"))
@@ -23,6 +28,10 @@ def shared_data() -> Path:
 
 FIRST = ("test_scenarios.py", "test_pipeline.py")
 """Modules with a costly module-wide fixture, longest first."""
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    init("cpu", reproducible=True)
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

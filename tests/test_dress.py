@@ -100,6 +100,15 @@ def test_command_warns_where_a_layer_is_too_tight_over_the_one_under_it(tmp_path
     assert [line.removeprefix("warning: ") for line in captured.err.splitlines() if line.startswith("warning:")] == tight
 
 
+def test_reproducible_drapes_are_the_same_bit_for_bit():
+    """Two garments in contact, with the layering pass: the spatial hash, the contact lists and the
+    constraint sums, whose atomics' order varies on several threads, give the same floats on one."""
+    first, second = (dress("fig4", edge_length=0.05, max_steps=8, reproducible=True) for _ in range(2))
+    assert first.extra["cloth_intersections"] == second.extra["cloth_intersections"]
+    for name, x in first.positions.items():
+        assert np.array_equal(x, second.positions[name]), name
+
+
 def test_edge_contacts_reach_the_cloth_contacts(capsys):
     with pytest.raises(InputError, match="unknown edge contacts 'some'"):
         dress("fig4", edge_length=0.06, max_steps=1, edge_contacts="some")
@@ -130,6 +139,7 @@ def test_command_writes_meshes_metrics_and_picture(tmp_path, capsys):
     (["skirt", "--body", "nobody.obj"], "nobody.obj: not a body"),
     (["fig4", "--switch-at", "5"], "fig4.json: no order switch to move to step 5"),
     (["fig8", "--switch-at", "0"], "the switch step must be at least 1, got 0"),
+    (["fig4", "--reproducible", "--arch", "cuda"], "a reproducible run needs the cpu arch, not 'cuda'"),
 ])
 def test_bad_input_exits_2_and_writes_nothing(argv, message, tmp_path, capsys):
     out = tmp_path / "out"

@@ -4,7 +4,9 @@ put it, measured by the body's signed distance where garments overlap.
 
 All six scenarios are dressed once per module, in two groups, at 3 cm, 60 drape steps (Fig. 8: 60, its
 switch, 60 more), with the solver's cloth contacts on and a frame every ``EVERY`` steps; the drape
-pictures and a contact sheet are written too."""
+pictures and a contact sheet are written too. The drapes are reproducible (conftest.py), so each test
+checks one drape's outcome, the same on every run; how often a drape ends clean over the orders in
+which several threads' atomics happen is measured by benchmarks/scenario_reliability.py (README)."""
 
 import numpy as np
 import pytest
@@ -60,31 +62,12 @@ def order(dressed, name, outer, inner):
     return layer_order(dressed[1][name], name, outer, inner, EDGE_LENGTH, RADIUS)
 
 
-KNOWN = {
-    "fig5": "the shirt may cross the trousers' waistband where it is tucked in (benchmarks/scenario_reliability.py, "
-            "the pass every 2nd substep: 10 of 10 runs of 60 steps ended clean, and 10 of 10 with the sewing stages; "
-            "with it every 4th, 5 of 6)",
-    "fig6": "the shirt may cross the trousers' waistband at its sides, and before the sewing stages the pullover's right "
-            "sleeve (benchmarks/scenario_reliability.py, "
-            "the pass every 2nd substep and the sewing stages: 29 of 32 runs of 60 steps ended clean, 3 with 2 pairs "
-            "at the waistband's sides; without the stages 25 of 28, 3 with 22-41 pairs on the right forearm; "
-            "with the pass every 4th, 4 of 6, the crossings at the waistband's sides)",
-    "fig8": "after the switch, crossings at the hips may come and go (benchmarks/scenario_reliability.py, the pass "
-            "every 2nd substep: 7 of 7 runs clean, and 8 of 8 with the sewing stages, no frame crossed; with it "
-            "every 4th, 3 of 4, 3 pairs by the right waist-to-hip point)",
-}
-"""Scenarios whose final layering is not yet clean, and why (see the report of the layering issue)."""
+def scenarios(names=SCENARIOS) -> list:
+    """Each of ``names`` as a test parameter in its drape's group."""
+    return [pytest.param(n, marks=orders if n in ORDERS else shapes) for n in names]
 
 
-def scenarios(known: dict[str, str], names=SCENARIOS) -> list:
-    """Each of ``names`` as a test parameter in its drape's group, a non-strict xfail where ``known``
-    gives the reason."""
-    return [pytest.param(n, marks=[orders if n in ORDERS else shapes]
-                         + ([pytest.mark.xfail(reason=known[n], strict=False)] if n in known else []))
-            for n in names]
-
-
-@pytest.mark.parametrize("name", scenarios(KNOWN))
+@pytest.mark.parametrize("name", scenarios())
 def test_final_layering_is_clean(dressed, name):
     result = dressed[1][name]
     assert not result.nan
@@ -92,17 +75,7 @@ def test_final_layering_is_clean(dressed, name):
     assert result.extra["cloth_intersections"] == 0
 
 
-PIERCED = {
-    "fig6": "the pullover's right sleeve may close over the shirt's and be pulled through the forearm with it "
-            "(benchmarks/scenario_reliability.py: before the sewing stages, 6 of 8 runs ended with no edge through "
-            "the body, the other two with 6 pullover edges on the right forearm, where the sleeves crossed; with "
-            "them, 32 of 32 ended with none)",
-}
-"""Scenarios that may end with cloth edges through the body, and why (the pullover's cuffs were widened
-once, when its right cuff had been pulled through the wrist in 5 of 8 runs)."""
-
-
-@pytest.mark.parametrize("name", scenarios(PIERCED, [n for n in SCENARIOS if n != "sleeves"]))
+@pytest.mark.parametrize("name", scenarios([n for n in SCENARIOS if n != "sleeves"]))
 def test_no_cloth_edge_through_the_body(dressed, name):
     """GarmentCode's failure test at its strictest: no edge of any garment passes through the body (a
     seam that closed across a limb leaves some, a trouser leg's inseam across the ankle), and at most
@@ -129,9 +102,6 @@ def test_fig5_follows_the_reversed_order(dressed):
 
 
 @shapes
-@pytest.mark.xfail(reason="the collar may end under the pullover at a vertex or two (1 of 11 runs since the pullover's "
-                          "cuffs were widened: 1 of its 2 vertices near the pullover; runs differ by the solver's "
-                          "float atomics)", strict=False)
 def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
     """The pullover lies over the shirt and the trousers; the collar, stated over everything, rises from
     the shirt's neckline above the pullover's lower one and is nowhere under the pullover."""
@@ -146,7 +116,7 @@ def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
 @pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline, and a turn-down one (a "
                           "leaf sewn to a stand right side to wrong, placed folded down) flips up while the seams "
                           "close: the pullover's neckline, still on the torso hull, lies over the leaf and the layering "
-                          "pass lifts the leaf along the body normal, which points up at the neck base", strict=False)
+                          "pass lifts the leaf along the body normal, which points up at the neck base", strict=True)
 def test_fig6_collar_lies_over_the_pullover(dressed):
     collar = order(dressed, "fig6", ["shirt/collar"], ["pullover"])
     assert collar.vertices > 5 and collar.in_order_pct >= 90 and collar.mean_gap_mm > 0

@@ -31,7 +31,8 @@ DEMO_EVERY = 5
 quarter of a second at 3 cm; the last step is always recorded)."""
 DEMO_WORKERS = 2
 """Scenarios dressed at a time, each in its own process: on 2 cores two coarse drapes take about two
-thirds of the time of one after the other."""
+thirds of the time of one after the other. Each runs reproducibly, on one thread (``physics.cloth.init``):
+the demo's pictures and figures are the same on every run."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -89,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         from seamantic.scenarios import contact_sheet_png, run_scenarios  # Taichi: only when draping
 
         results = run_scenarios(out / "scenarios", max_steps=args.steps, metrics_every=DEMO_EVERY,
-                                workers=DEMO_WORKERS)
+                                workers=DEMO_WORKERS, reproducible=True)
         for name, r in results.items():
             print(f"dress     {name:<8} {r.steps} steps ({r.stopped_by}), layer violation "
                   f"{r.extra['layer_violation_pct']:.2f} %, cloth intersections "

@@ -35,6 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="edges the cloth contacts check edge to edge: the panels' outlines; also where two "
                              "garments' panel insides cross; all (default: %(default)s)")
     parser.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend (default: cpu)")
+    parser.add_argument("--reproducible", action="store_true",
+                        help="one CPU thread and IEEE arithmetic: the same drape bit for bit on every run and machine")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
     result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
-                   max_steps=args.max_steps, semantic=args.semantic, arch=args.arch,
+                   max_steps=args.max_steps, semantic=args.semantic, arch=args.arch, reproducible=args.reproducible,
                    grade=args.grade, edge_contacts=args.edge_contacts, switch_at=args.switch_at)
     summary = result.summary()
     for tight in result.tight:
