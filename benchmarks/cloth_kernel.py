@@ -1,9 +1,11 @@
 """Cloth kernel throughput: a 128×128 cloth falling onto a sphere, through this project's Taichi
 XPBD solver and NVIDIA Warp's CPU ``warp.sim.XPBDIntegrator`` (GarmentCode's simulator), with the
 same substeps and iterations. Prints vertex-iterations per second (vertices × iterations ×
-substeps × steps / wall time; JIT excluded and reported apart), the ratio, and peak RSS.
+substeps × steps / wall time; JIT excluded and reported apart), the ratio, and peak RSS. The two are
+timed in ``--rounds`` alternating rounds, so that both see the same machine: each round's rates and
+ratio are printed, then their medians.
 
-    python benchmarks/cloth_kernel.py [--steps 20] [--substeps 10] [--iterations 10]
+    python benchmarks/cloth_kernel.py [--steps 20] [--warp-steps 2] [--rounds 3] [--substeps 10] [--iterations 10]
 
 Needs ``warp-lang==1.9.1`` (the last release with ``warp.sim``), a benchmark-only dependency.
 """
@@ -11,6 +13,7 @@ Needs ``warp-lang==1.9.1`` (the last release with ``warp.sim``), a benchmark-onl
 import argparse
 import resource
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -27,8 +30,16 @@ def grid() -> tuple[np.ndarray, np.ndarray]:
     return vertices, np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
 
 
-def taichi_run(steps: int, substeps: int, iterations: int, dt: float) -> tuple[float, float]:
-    """(JIT + first step seconds, seconds for ``steps`` more steps) of this project's solver."""
+def timed(step: Callable[[], None], steps: int) -> float:
+    """Seconds for ``steps`` calls of ``step``."""
+    start = time.perf_counter()
+    for _ in range(steps):
+        step()
+    return time.perf_counter() - start
+
+
+def taichi_run(substeps: int, iterations: int, dt: float) -> tuple[float, Callable[[], None]]:
+    """(JIT + first step seconds, one step) of this project's solver."""
     from physics.cloth import ClothModel, ClothSolver, ClothState
     from physics.sdf import SDF
 
@@ -41,16 +52,10 @@ def taichi_run(steps: int, substeps: int, iterations: int, dt: float) -> tuple[f
     model = ClothModel(vertices, triangles, np.zeros((0, 2)), np.zeros(n), np.zeros(n), sdf)
     state = ClothState(model)
     solver = ClothSolver(model, dt=dt, substeps=substeps, iterations=iterations, self_collision=False)
-    start = time.perf_counter()
-    solver.step(state)
-    jit = time.perf_counter() - start
-    start = time.perf_counter()
-    for _ in range(steps):
-        solver.step(state)
-    return jit, time.perf_counter() - start
+    return timed(lambda: solver.step(state), 1), lambda: solver.step(state)
 
 
-def warp_run(steps: int, substeps: int, iterations: int, dt: float) -> tuple[float, float]:
+def warp_run(substeps: int, iterations: int, dt: float) -> tuple[float, Callable[[], None]]:
     """The same for ``warp.sim.XPBDIntegrator`` on Warp's CPU device."""
     import warp as wp
     import warp.sim
@@ -68,45 +73,48 @@ def warp_run(steps: int, substeps: int, iterations: int, dt: float) -> tuple[flo
         model.ground = False
         model.particle_max_radius = 0.0  # no particle–particle contacts: stretch, bending, body only
         integrator = warp.sim.XPBDIntegrator(iterations=iterations)
-        a, b = model.state(), model.state()
-        sub = dt / substeps
+    states = [model.state(), model.state()]
+    sub = dt / substeps
 
-        def step(a, b):
+    def step() -> None:
+        with wp.ScopedDevice("cpu"):
             for _ in range(substeps):
+                a, b = states
                 a.clear_forces()
                 warp.sim.collide(model, a)
                 integrator.simulate(model, a, b, sub)
-                a, b = b, a
-            return a, b
+                states.reverse()
+            wp.synchronize()
 
-        start = time.perf_counter()
-        a, b = step(a, b)
-        wp.synchronize()
-        jit = time.perf_counter() - start
-        start = time.perf_counter()
-        for _ in range(steps):
-            a, b = step(a, b)
-        wp.synchronize()
-        return jit, time.perf_counter() - start
+    return timed(step, 1), step
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--warp-steps", type=int, default=2, help="Warp's CPU path is slow")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating timed rounds of both")
     parser.add_argument("--substeps", type=int, default=10)
     parser.add_argument("--iterations", type=int, default=10)
     args = parser.parse_args()
     dt = 1 / 60
     work = N * N * args.iterations * args.substeps
-    rates = {}
-    for name, run, steps in (("taichi", taichi_run, args.steps), ("warp", warp_run, args.warp_steps)):
-        jit, wall = run(steps, args.substeps, args.iterations, dt)
-        rates[name] = work * steps / wall
+    runs = {"taichi": (taichi_run, args.steps), "warp": (warp_run, args.warp_steps)}
+    steppers = {}
+    for name, (run, _) in runs.items():
+        jit, steppers[name] = run(args.substeps, args.iterations, dt)
         print(f"{name:7s} {N}x{N} cloth, {args.substeps} substeps x {args.iterations} iterations: "
-              f"{steps} steps in {wall:.2f} s -> {rates[name]:.3g} vertex-iterations/s "
-              f"(JIT + first step {jit:.2f} s)")
-    print(f"ratio taichi / warp: {rates['taichi'] / rates['warp']:.1f}x")
+              f"JIT + first step {jit:.2f} s")
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    for k in range(args.rounds):
+        for name, (_, steps) in runs.items():
+            rates[name].append(work * steps / timed(steppers[name], steps))
+        print(f"round {k + 1}: taichi {rates['taichi'][-1]:.3g}, warp {rates['warp'][-1]:.3g} vertex-iterations/s, "
+              f"ratio {rates['taichi'][-1] / rates['warp'][-1]:.1f}x")
+    ratios = [t / w for t, w in zip(rates["taichi"], rates["warp"])]
+    print(f"median of {args.rounds} rounds ({args.steps} taichi steps, {args.warp_steps} warp steps each): "
+          f"taichi {np.median(rates['taichi']):.3g}, warp {np.median(rates['warp']):.3g} vertex-iterations/s; "
+          f"ratio taichi / warp {np.median(ratios):.1f}x")
     print(f"peak RSS: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 

@@ -5,10 +5,11 @@ the final layer violation (%), cloth intersections, penetrating vertices (%) and
 the body with the pass, without it, and their ratio; for Fig. 8 also the steps after the order switch
 until the layer violation is at most 0.5 %. Writes the drapes and the contact sheet (with the pass) under ``--out``.
 Prints the wall time and the peak RSS of the largest process (``--workers``: scenarios dressed at a time,
-each in its own process).
+each in its own process). ``--reproducible`` drapes on one thread with IEEE arithmetic, so that the
+table is the same on every run (``physics.cloth.init``).
 
     python benchmarks/semantic_ablation.py [--out DIR] [--edge-length 0.03] [--max-steps 90] [--self-collision]
-        [--edge-contacts outline|garments|all] [--workers 1]
+        [--edge-contacts outline|garments|all] [--workers 1] [--reproducible]
 """
 
 import argparse
@@ -48,12 +49,13 @@ def main() -> None:
     parser.add_argument("--edge-contacts", choices=[m for m in EDGE_MODES if m], default="garments",
                         help="edges the cloth contacts check edge to edge (seamantic dress --edge-contacts)")
     parser.add_argument("--workers", type=int, default=1, metavar="N", help="scenarios dressed at a time")
+    parser.add_argument("--reproducible", action="store_true", help="one thread, IEEE arithmetic: the same table each run")
     args = parser.parse_args()
     start = time.perf_counter()
     runs = {semantic: run_scenarios(args.out / ("with" if semantic else "without"), semantic=semantic,
                                     edge_length=args.edge_length, max_steps=args.max_steps,
                                     self_collision=args.self_collision, edge_contacts=args.edge_contacts,
-                                    workers=args.workers)
+                                    workers=args.workers, reproducible=args.reproducible)
             for semantic in (True, False)}
     sheet = contact_sheet_png(runs[True], args.out / "scenarios.png")
     print(f"{len(SCENARIOS)} scenarios at {args.edge_length} m, {args.max_steps} drape steps, "
