@@ -52,7 +52,11 @@ def taichi_run(substeps: int, iterations: int, dt: float) -> tuple[float, Callab
     model = ClothModel(vertices, triangles, np.zeros((0, 2)), np.zeros(n), np.zeros(n), sdf)
     state = ClothState(model)
     solver = ClothSolver(model, dt=dt, substeps=substeps, iterations=iterations, self_collision=False)
-    return timed(lambda: solver.step(state), 1), lambda: solver.step(state)
+
+    def step() -> None:
+        solver.step(state)
+
+    return timed(step, 1), step
 
 
 def warp_run(substeps: int, iterations: int, dt: float) -> tuple[float, Callable[[], None]]:
