@@ -113,10 +113,10 @@ def test_fig6_pullover_over_shirt_and_trousers_collar_not_under_it(dressed):
 
 
 @shapes
-@pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline, and a turn-down one (a "
-                          "leaf sewn to a stand right side to wrong, placed folded down) flips up while the seams "
-                          "close: the pullover's neckline, still on the torso hull, lies over the leaf and the layering "
-                          "pass lifts the leaf along the body normal, which points up at the neck base", strict=True)
+@pytest.mark.xfail(reason="a straight band collar stands above the pullover's neckline; a turn-down one placed "
+                          "folded flips up while the seams close, and one turned down by a fold once the outfit is on "
+                          "did not end over the pullover reliably (README, Semantic layering; branch wip/collar-fold)",
+                   strict=True)
 def test_fig6_collar_lies_over_the_pullover(dressed):
     collar = order(dressed, "fig6", ["shirt/collar"], ["pullover"])
     assert collar.vertices > 5 and collar.in_order_pct >= 90 and collar.mean_gap_mm > 0
