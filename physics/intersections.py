@@ -53,15 +53,21 @@ def intersecting_pairs(positions: np.ndarray, triangles: np.ndarray, garment_id:
     x = np.asarray(positions, dtype=np.float64)
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     corners = x[t]
-    # broad phase: centroids close enough for the triangles to meet, then overlapping boxes
-    pairs = cKDTree(corners.mean(axis=1)).query_pairs(2.0 * _reach(corners), output_type="ndarray")
+    # broad phase: two garments' triangles whose centroids are close enough for them to meet, then
+    # overlapping boxes
     garment = np.asarray(garment_id)[t[:, 0]]
-    pairs = pairs[garment[pairs[:, 0]] != garment[pairs[:, 1]]]
-    shared = (t[pairs[:, 0]][:, :, None] == t[pairs[:, 1]][:, None, :]).any(axis=(1, 2))
-    pairs = pairs[~shared]
+    own = [np.flatnonzero(garment == g) for g in np.unique(garment)]
+    trees = [cKDTree(corners[ids].mean(axis=1)) for ids in own]
+    reach = [_reach(corners[ids]) for ids in own]
+    pairs = [np.zeros((0, 2), np.int64)]
+    for a in range(len(own)):
+        for b in range(a + 1, len(own)):
+            near = trees[a].sparse_distance_matrix(trees[b], reach[a] + reach[b], output_type="ndarray")
+            pairs.append(np.column_stack([own[a][near["i"]], own[b][near["j"]]]))
+    pairs = np.concatenate(pairs)
     lo, hi = corners.min(axis=1), corners.max(axis=1)
-    boxes = ((lo[pairs[:, 0]] <= hi[pairs[:, 1]]) & (lo[pairs[:, 1]] <= hi[pairs[:, 0]])).all(axis=1)
-    pairs = pairs[boxes]
+    pairs = pairs[((lo[pairs[:, 0]] <= hi[pairs[:, 1]]) & (lo[pairs[:, 1]] <= hi[pairs[:, 0]])).all(axis=1)]
+    pairs = pairs[~(t[pairs[:, 0]][:, :, None] == t[pairs[:, 1]][:, None, :]).any(axis=(1, 2))]
     first, second = corners[pairs[:, 0]], corners[pairs[:, 1]]
     return pairs[_edges_cross(first, second) | _edges_cross(second, first)].reshape(-1, 2)
 
