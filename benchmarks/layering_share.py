@@ -2,9 +2,10 @@
 
 The cloths start in the wrong order (layer 1 under layer 0) and settle with the pass for
 ``--settle`` steps, so that they are in contact. From that snapshot, rounds alternate ``--steps``
-steps with the pass and without it (the solver's defaults otherwise, cloth contacts on); the
-share is (with − without) / with, on the median round. Prints the times, the share (budget:
-25 %) and peak RSS.
+steps with the pass, with the pass and the untangling (``physics.untangle``, every
+``seamantic.dress.UNTANGLE_EVERY`` substeps, as ``seamantic dress`` runs them), and without either (the
+solver's defaults otherwise, cloth contacts on); a share is (with − without) / with, on the median
+round. Prints the times, the shares (budget: 25 %) and peak RSS.
 
     python benchmarks/layering_share.py [--n 64] [--settle 15] [--steps 3] [--rounds 3] [--arch cpu]
 """
@@ -43,6 +44,8 @@ def main() -> None:
     from physics.cloth import ClothModel, ClothSolver, ClothState, init
     from physics.layering import SemanticLayering
     from physics.sdf import SDF
+    from physics.untangle import Untangling
+    from seamantic.dress import UNTANGLE_EVERY
 
     init(args.arch)
     h = 0.01
@@ -66,9 +69,11 @@ def main() -> None:
           f"{layering.corrected} vertices corrected in the last substep")
     snapshot = state.positions(), state.velocities()
 
-    times: dict[str, list[float]] = {"with": [], "without": []}
+    untangling = Untangling(model, every=UNTANGLE_EVERY)
+    arms = {"with": [layering], "with untangling": [layering, untangling], "without": []}
+    times: dict[str, list[float]] = {name: [] for name in arms}
     for _ in range(args.rounds):
-        for name, passes in (("with", [layering]), ("without", [])):
+        for name, passes in arms.items():
             solver.post_collision_passes = passes
             state = ClothState(model, *snapshot)
             ti.sync()
@@ -77,11 +82,13 @@ def main() -> None:
                 solver.step(state)
             ti.sync()
             times[name].append((time.perf_counter() - start) / args.steps)
-    with_pass, without = statistics.median(times["with"]), statistics.median(times["without"])
-    share = (with_pass - without) / with_pass
-    print(f"step with the pass {1000 * with_pass:.1f} ms, without {1000 * without:.1f} ms "
+    median = {name: statistics.median(t) for name, t in times.items()}
+    print(f"step with the pass {1000 * median['with']:.1f} ms, with the untangling too "
+          f"{1000 * median['with untangling']:.1f} ms, without {1000 * median['without']:.1f} ms "
           f"(median of {args.rounds} rounds of {args.steps} steps)")
-    print(f"layering share of a step: {100 * share:.1f} % (budget 25 %) -> {'ok' if share <= 0.25 else 'OVER'}")
+    for name, what in (("with", "layering"), ("with untangling", "layering and untangling")):
+        share = (median[name] - median["without"]) / median[name]
+        print(f"{what} share of a step: {100 * share:.1f} % (budget 25 %) -> {'ok' if share <= 0.25 else 'OVER'}")
     print(f"peak RSS: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 

@@ -36,6 +36,7 @@ from physics.metrics import edges_through_body, has_nan, kinetic_energy, penetra
 from physics.placement import PlacedGarment, place_outfit
 from physics.render import BODY_COLOUR, render_views
 from physics.sdf import SDF
+from physics.untangle import Untangling
 from seamantic.pipeline import DEFAULT_BODY, DRESS_BODY, Layers, load_outfit, lying_on, outfit_layers, with_anchors
 
 GRAVITY = (0.0, -9.81, 0.0)
@@ -50,6 +51,10 @@ LAYERING_EVERY = 2
 every 2nd, Fig. 6 at 3 cm ended with no crossing in 25 of 28 runs and never crossed at the waistband,
 against 4 of 6 on every 4th (README, Semantic layering and Scenario reliability), for some 20 % more time
 per drape."""
+
+UNTANGLE_EVERY = 10
+"""Substeps between the looks for crossings between layers that the contacts then pull back through
+(``physics.untangle``): each look costs about as much as the layering pass's feature search."""
 
 Metric = Callable[[ClothModel, np.ndarray], dict[str, float]]
 """A drape metric: named values of the model at positions (n, 3, metres)."""
@@ -193,7 +198,9 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     same result bit for bit on every run; see ``physics.cloth.init``);
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
     while it finds the layering clean), and the cloth contacts between layers that do not interleave
-    there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``).
+    there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``), and
+    every ``UNTANGLE_EVERY`` substeps the crossings between layers are marked for the contacts to pull
+    back through (``physics.untangle``).
     ``edge_contacts``: which edges the cloth contacts check edge to edge (``SpatialHash``'s ``edge_edge``:
     ``"garments"``, the outlines and the crossings of different garments' panel insides; ``"outline"`` leaves the
     crossings out, some 10 % faster where garments overlap little). An outfit's ``switch``
@@ -223,7 +230,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
                        cloth.layer(layers), sdf, material=fabric, rest=cloth.rest,
                        thickness=thickness(edge_length), name=outfit.path)
     layered = semantic and len(np.unique(model.layers())) > 1  # one layer: nothing to order
-    passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every)] if layered else []
+    passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every),
+              Untangling(model, every=UNTANGLE_EVERY)] if layered else []
     solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
                          self_collision=self_collision, post_collision_passes=passes, edge_edge=edge_contacts)
     if layered and solver.hash is not None:  # the semantic contacts: layers order the garments kept apart

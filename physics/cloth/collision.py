@@ -24,7 +24,10 @@ interleave there (``layers_apart``: each vertex's span of its garment's layers w
 ``model.LAYER_REACH`` along the cloth); near a seam between two layers the start of the substep knows
 the side better (a collar sewn to a shirt's neckline rises from under what lies over the shirt there,
 and layered sides would push it through). Once the dressing order changes, the sides the cloth had
-are the old order's, and the pipeline takes it for every contact between layers.
+are the old order's, and the pipeline takes it for every contact between layers. A vertex marked
+``tangled`` (``physics.untangle``: on the wrong side of another layer's cloth it crosses) takes the
+layers' side in every contact with another layer, whatever the normals, to twice the contact band, so
+that the contacts pull the crossing back through instead of holding it.
 
 The grids (``physics.cloth.grid``) hash cubic cells of ``cell`` metres (a typical triangle's box plus
 the contact band) into buckets, and keep the cells' lists in one array by a counting sort.
@@ -218,14 +221,14 @@ def takes_layers(layered, layer: ti.template(), span: ti.template(), i, j):
 
 
 @ti.func
-def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.template(), inv_h):
+def layered_side(side, nrm, p, lower_first, facing, grid: ti.template(), origin: ti.template(), inv_h):
     """The side of a contact between two layers whose normal ``nrm`` (at ``p``) faces the body's normal
-    within ``FACING``: the higher layer outside (``lower_first``: the contact's first element is on the
-    lower layer); else ``side``."""
+    within ``facing`` (the least |cos|): the higher layer outside (``lower_first``: the contact's first
+    element is on the lower layer); else ``side``."""
     g = body_distance(grid, origin, inv_h, p).xyz
     gn = g.norm()
     out = side
-    if gn > 1e-9 and ti.abs(nrm.dot(g)) >= FACING * gn:
+    if gn > 1e-9 and ti.abs(nrm.dot(g)) >= facing * gn:
         out = (1.0 if nrm.dot(g) > 0.0 else -1.0) * (-1.0 if lower_first else 1.0)
     return out
 
@@ -233,12 +236,12 @@ def layered_side(side, nrm, p, lower_first, grid: ti.template(), origin: ti.temp
 @kernel
 def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: I2, n_pairs: ti.i32, edge: I2, edge_pairs: I2,
               n_edge_pairs: ti.i32, cross_pairs: I2, n_cross: ti.i32, thickness: ti.f32, depth: ti.f32,
-              friction: ti.f32, layer: I1, span: I2, layered: ti.i32, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
-              dp: V3, hits: F1):
+              friction: ti.f32, layer: I1, span: I2, layered: ti.i32, tangled: I1, grid: GRID, origin: ORIGIN,
+              inv_h: ti.f32, dp: V3, hits: F1):
     """Sum the corrections of the candidate (vertex, triangle) pairs' contacts, then of the first
     ``n_edge_pairs`` candidate (edge, edge) pairs' and ``n_cross`` crossings', into ``dp`` / ``hits``; per
     ``layered`` (``LAYERED``), elements of different layers take their side from the layers
-    (``layered_side``)."""
+    (``layered_side``); so do those at a ``tangled`` vertex (``physics.untangle``), within twice the band."""
     band = ti.max(thickness, depth)
     for i in range(x.shape[0]):
         dp[i] = ti.math.vec3(0.0)
@@ -259,14 +262,16 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: I2, n_pairs: ti.i
         d20, d21 = v2.dot(v0), v2.dot(v1)
         bb, bc = d11 * d20 - d01 * d21, d00 * d21 - d01 * d20  # barycentrics of p's projection × den
         s = v2.dot(nrm)  # signed distance to the triangle's plane
-        if bb < 0.0 or bc < 0.0 or bb + bc > den or ti.abs(s) > band:
+        pulled = layer[i] != layer[t[0]] and tangled[i] + tangled[t[0]] + tangled[t[1]] + tangled[t[2]] > 0
+        reach = 2.0 * band if pulled else band
+        if bb < 0.0 or bc < 0.0 or bb + bc > den or ti.abs(s) > reach:
             continue
         p0 = x_prev[i]
         side = 1.0 if (p0 - a0).dot(nrm0) >= 0.0 else -1.0
-        if takes_layers(layered, layer, span, i, t[0]):
-            side = layered_side(side, nrm, p, layer[i] < layer[t[0]], grid, origin, inv_h)
+        if pulled or takes_layers(layered, layer, span, i, t[0]):
+            side = layered_side(side, nrm, p, layer[i] < layer[t[0]], 0.0 if pulled else FACING, grid, origin, inv_h)
         d = side * s
-        if d >= thickness or d < -depth:
+        if d >= thickness or d < -(reach if pulled else depth):
             continue
         bb, bc = bb / den, bc / den
         ba = 1.0 - bb - bc
@@ -293,31 +298,35 @@ def _contacts(x: V3, x_prev: V3, inv_mass: F1, tri: I3, pairs: I2, n_pairs: ti.i
         ab, cd = edge[pair[0]], edge[pair[1]]
         if (x[ab[1]] - x[ab[0]]).norm() >= 1e-8 and (x[cd[1]] - x[cd[0]]).norm() >= 1e-8:
             _edge_contact(x, x_prev, inv_mass, ab, cd, q >= n_edge_pairs, thickness, depth, friction, layered, layer,
-                          span, grid, origin, inv_h, dp, hits)
+                          span, tangled, grid, origin, inv_h, dp, hits)
 
 
 @ti.func
 def _edge_contact(x: ti.template(), x_prev: ti.template(), inv_mass: ti.template(), ab, cd, crossing, thickness,
-                  depth, friction, layered, layer: ti.template(), span: ti.template(), grid: ti.template(),
-                  origin: ti.template(), inv_h, dp: ti.template(), hits: ti.template()):
+                  depth, friction, layered, layer: ti.template(), span: ti.template(), tangled: ti.template(),
+                  grid: ti.template(), origin: ti.template(), inv_h, dp: ti.template(), hits: ti.template()):
     """Edges ``ab`` and ``cd``'s contact correction (module docstring) added to ``dp`` / ``hits`` (a
     ``crossing``: only where their closest points lie inside both); per ``layered`` (``LAYERED``), edges of
-    different layers take their side from the layers (``layered_side``)."""
+    different layers take their side from the layers (``layered_side``), as do those with a ``tangled`` end,
+    within twice the band."""
     pa, pb, pc, pd = x[ab[0]], x[ab[1]], x[cd[0]], x[cd[1]]
+    pulled = layer[ab[0]] != layer[cd[0]] and tangled[ab[0]] + tangled[ab[1]] + tangled[cd[0]] + tangled[cd[1]] > 0
+    reach = (2.0 if pulled else 1.0) * ti.max(thickness, depth)
     u, v = pb - pa, pd - pc
     st = closest_on_segments(pa, pb, pc, pd)
     s, t = st[0], st[1]
     sep = (pa + s * u) - (pc + t * v)  # from the second edge's closest point to the first's
     dist = sep.norm()
-    if dist < ti.max(thickness, depth) and (not crossing or (st.min() > 0.0 and st.max() < 1.0)):
+    if dist < reach and (not crossing or (st.min() > 0.0 and st.max() < 1.0)):
         pa0, pb0, pc0, pd0 = x_prev[ab[0]], x_prev[ab[1]], x_prev[cd[0]], x_prev[cd[1]]
         sep0 = (pa0 + s * (pb0 - pa0)) - (pc0 + t * (pd0 - pc0))
         nrm = sep / dist if dist > 1e-9 else sep0 / ti.max(sep0.norm(), 1e-12)
         side = 1.0 if sep0.dot(nrm) >= 0.0 else -1.0  # the side the pair was on at the substep's start
-        if takes_layers(layered, layer, span, ab[0], cd[0]):
-            side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], grid, origin, inv_h)
+        if pulled or takes_layers(layered, layer, span, ab[0], cd[0]):
+            side = layered_side(side, nrm, pc + t * v, layer[ab[0]] < layer[cd[0]], 0.0 if pulled else FACING, grid,
+                                origin, inv_h)
         d = side * dist
-        if nrm.norm() > 0.5 and d < thickness and d >= -depth:
+        if nrm.norm() > 0.5 and d < thickness and d >= -(reach if pulled else depth):
             gap = thickness - d
             # friction: cancel the relative tangential motion of the closest points, up to friction * gap
             rel = ((1.0 - s) * (pa - pa0) + s * (pb - pb0)) - ((1.0 - t) * (pc - pc0) + t * (pd - pd0))
@@ -388,6 +397,10 @@ class SpatialHash:
         """Triangles and edges left out of the candidate searches since the last ``check``, counted on
         the device so that a search does not wait for it."""
         self.left_out.fill(0)
+        self.tangled = ti.ndarray(ti.i32, shape=model.n)
+        """Per vertex, 1 where it lies on the wrong side of another layer's cloth it crosses
+        (``physics.untangle``): its contacts between layers take the layers' side."""
+        self.tangled.fill(0)
         if edge_edge not in EDGE_MODES:
             raise InputError(f"unknown edge contacts {edge_edge!r}; use one of {', '.join(map(repr, EDGE_MODES))}")
         self.n_edge = len(model.edges) if edge_edge else 0
@@ -437,7 +450,8 @@ class SpatialHash:
         vt, ee, cross = self.near["triangles"], self.near["edges"], self.near["crossings"]
         _contacts(x, x_prev, m.inv_mass, m.tri, vt.pairs, vt.n, m.dist_idx, ee.pairs, ee.n if edges else 0,
                   cross.pairs, cross.n if edges else 0, m.thickness, self.depth, friction, m.layer, m.layer_span,
-                  LAYERED[self._layered], m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing, self.dp, self.hits)
+                  LAYERED[self._layered], self.tangled, m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing, self.dp,
+                  self.hits)
 
     def candidates(self, x: ti.Ndarray) -> None:
         """Find the contact candidates (``near``) at ``x`` anew, unless no vertex has moved more than

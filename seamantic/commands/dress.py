@@ -28,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--switch-at", type=int, metavar="N",
                         help="step at which an outfit's order switch (Fig. 8) takes effect (default: the outfit's)")
     parser.add_argument("--no-semantic", dest="semantic", action="store_false",
-                        help="drape without the semantic layering pass")
+                        help="drape without the semantic layering pass (and the layered contacts and untangling)")
     parser.add_argument("--no-grade", dest="grade", action="store_false",
                         help="dress the patterns as drafted (for GarmentCode's mean body), not graded to the body")
     parser.add_argument("--edge-contacts", choices=["outline", "garments", "all"], default="garments",
