@@ -1,7 +1,7 @@
 """Cost of the semantic layering pass: its share of a solver step on two N × N cloths on a sphere.
 
 The cloths start in the wrong order (layer 1 under layer 0) and settle with the pass for
-``--settle`` steps, so that they are in contact. From that snapshot, rounds alternate ``--steps``
+``--settle`` steps, so that they are in contact (the untangling compiled too). From that snapshot, rounds alternate ``--steps``
 steps with the pass, with the pass and the untangling (``physics.untangle``, every
 ``seamantic.dress.UNTANGLE_EVERY`` substeps, as ``seamantic dress`` runs them), and without either (the
 solver's defaults otherwise, cloth contacts on); a share is (with − without) / with, on the median
@@ -57,8 +57,8 @@ def main() -> None:
     layer = np.repeat([0, 1], len(outer))
     model = ClothModel(np.vstack([outer, inner]), np.vstack([t, t + len(outer)]), np.zeros((0, 2)),
                        layer, layer, sdf)
-    layering = SemanticLayering(model)
-    solver = ClothSolver(model, post_collision_passes=[layering])
+    layering, untangling = SemanticLayering(model), Untangling(model, every=UNTANGLE_EVERY)
+    solver = ClothSolver(model, post_collision_passes=[layering, untangling])  # both compiled before timing
     state = ClothState(model)
     start = time.perf_counter()
     for _ in range(args.settle):
@@ -69,7 +69,6 @@ def main() -> None:
           f"{layering.corrected} vertices corrected in the last substep")
     snapshot = state.positions(), state.velocities()
 
-    untangling = Untangling(model, every=UNTANGLE_EVERY)
     arms = {"with": [layering], "with untangling": [layering, untangling], "without": []}
     times: dict[str, list[float]] = {name: [] for name in arms}
     for _ in range(args.rounds):
