@@ -10,7 +10,9 @@ wrong side, and of an edge of the higher cloth through a triangle of the lower o
 inner side. A triangle's outer side is the one its normal points to once turned away from the body
 (the SDF gradient at its centre). :class:`Untangling` marks those ends in ``SpatialHash.tangled``; every
 contact between two layers at a marked vertex then takes the layers' side, within twice the contact
-band, so that the crossing is pulled back through instead of held.
+band, so that the crossing is pulled back through instead of held. The limit: an end farther than that
+from the cloth it went through (a coarse mesh's edge across a tight waistband's top) is marked, but no
+contact reaches it.
 
 The triangles that may intersect come from the spatial hash's feature lists (``SpatialHash.build``):
 every triangle is listed in each cell its box overlaps, so two that intersect share a cell. Each triangle
