@@ -2,7 +2,9 @@
 
 Runs the dressing twice, each in a fresh process sharing one Taichi offline cache that starts
 empty: the first run compiles the kernels, the second loads them, so the difference is the JIT.
-Prints steps, how the run stopped, the solver's share, peak RSS per run, and the 60 s target.
+Prints steps, how the run stopped, the solver's share and its time per step, peak RSS per run, and
+the 60 s target. A drape stops when static (``physics.cloth.ClothSolver.run``), so two runs may take
+different step counts on several threads; the JIT estimate allows for that.
 
     python benchmarks/dress_outfit.py [--outfit fig4] [--edge-length 0.01] [--max-steps 400] [--arch cpu]
 """
@@ -52,13 +54,14 @@ def main() -> None:
     first, second = rows[0][1], rows[1][1]
     print(f"{args.outfit} at {args.edge_length} m ({first['vertices']} vertices) on the default mannequin, "
           f"arch {args.arch}, max {args.max_steps} steps")
-    print(f"{'run':<20} {'total s':>8} {'solver s':>9} {'steps':>6} {'stopped_by':>11} {'peak RSS MiB':>13}")
+    print(f"{'run':<20} {'total s':>8} {'solver s':>9} {'steps':>6} {'s/step':>7} {'stopped_by':>11} {'peak RSS MiB':>13}")
     for name, r in rows:
-        print(f"{name:<20} {r['total_s']:8.1f} {r['solver_s']:9.1f} {r['steps']:6d} {r['stopped_by']:>11} "
-              f"{r['rss_mib']:13.0f}")
-    print(f"JIT (first - second): {first['total_s'] - second['total_s']:.1f} s; "
+        print(f"{name:<20} {r['total_s']:8.1f} {r['solver_s']:9.1f} {r['steps']:6d} {r['solver_s'] / r['steps']:7.2f} "
+              f"{r['stopped_by']:>11} {r['rss_mib']:13.0f}")
+    # a static stop may come at another step in each run (the atomics' order varies on several threads)
+    jit = first["total_s"] - second["total_s"] - (first["steps"] - second["steps"]) * second["solver_s"] / second["steps"]
+    print(f"JIT (first - second, the step counts' difference at the second's s/step): {jit:.1f} s; "
           f"target {TARGET_S:.0f} s for the first run -> {'ok' if first['total_s'] <= TARGET_S else 'OVER'}")
-
 
 if __name__ == "__main__":
     main()

@@ -62,6 +62,15 @@ def test_garmentcode_pattern_drapes_on_the_mean_body(pattern, body, shared_data)
     check_drape(result, spec)
 
 
+def test_an_outfit_stops_once_static():
+    """Resting self contacts jitter by tenths of a millimetre a step; the static test takes each
+    vertex's motion net over a window, so Fig. 4 stops once it hangs, long before the step limit."""
+    result = dress("fig4", edge_length=EDGE, max_steps=400)
+    assert result.stopped_by == "static" and 40 < result.steps < 120
+    check_drape(result, "mannequin:M")
+    assert result.extra["cloth_intersections"] == 0 and result.extra["layer_violation_pct"] <= 0.5
+
+
 def test_switch_recomputes_the_layers_through_the_reasoner(tmp_path):
     outfit = tmp_path / "switched.json"
     outfit.write_text(json.dumps({"seamantic": {"outfit": {

@@ -20,6 +20,7 @@ one already sewn, not through its closing seam (``ClothModel.seam_stages``). Eac
 
 import sys
 import time
+from collections import deque
 from dataclasses import dataclass
 from typing import Callable
 
@@ -39,6 +40,16 @@ STAGE_LAG = 0.25
 6's four stages each close 1.75 times faster than the whole ramp (2.5 times with 0.5); the faster
 trousers' seams are the likely link to its waistband crossings, 3 of 32 runs against none of 28
 before the stages (README, Scenario reliability)."""
+STATIC_THRESHOLD = 3e-4
+"""Metres per step (1/60 s) that a vertex may move and count as still: GarmentCode's ``static_threshold``
+(0.03 cm a frame)."""
+STATIC_FRACTION = 0.985
+"""The share of the vertices that must be still for a drape to be static: GarmentCode's
+``non_static_percent`` (1.5 %) may move."""
+STATIC_STEPS = 10
+"""Steps over which a vertex's motion is taken net, from where it was to where it is: cloth that jitters
+in place (resting self contacts do, by a few tenths of a millimetre a step) goes nowhere and counts as
+still, cloth that slides does not."""
 EDGE_CLEARANCE = 0.25
 """Fraction of the cloth thickness that an edge's midpoint keeps from the body. It stays under the
 thickness less an edge's sagitta round a limb (a third of it, see ``seamantic.dress.thickness``), so
@@ -197,8 +208,7 @@ def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, dist_sea
 
 @kernel
 def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
-            friction: ti.f32, dt: ti.f32, motion: ti.f32) -> ti.i32:
-    moving = 0
+            friction: ti.f32, dt: ti.f32):
     for i in range(x.shape[0]):
         if push[i] > 0.0:  # Coulomb friction: tangential motion limited by friction * normal push
             g = body_distance(grid, origin, inv_h, x[i]).xyz
@@ -210,9 +220,6 @@ def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ORIGIN, inv_
                 if tl > 1e-12:
                     x[i] -= tang * ti.min(1.0, friction * push[i] / tl)
         v[i] = (x[i] - x_prev[i]) / dt
-        if v[i].norm() * dt > motion:
-            moving += 1
-    return moving
 
 
 @dataclass
@@ -266,7 +273,6 @@ class ClothSolver:
         self.near.fill(ti.math.vec4(0.0, 0.0, 0.0, -1e30))
         self.n_seam = len(model.seam_pairs)
         self.dp, self.hits = ti.Vector.ndarray(3, ti.f32, model.n), ti.ndarray(ti.f32, model.n)
-        self.moving = model.n
 
     @property
     def gravity(self) -> tuple[float, float, float]:
@@ -295,9 +301,8 @@ class ClothSolver:
         apply_corrections(state.x, dp, hits, self.push, m.sdf_values, m.sdf_origin, 1.0 / m.sdf_spacing,
                           m.sdf_lipschitz, self.near, m.thickness)
 
-    def step(self, state: ClothState, motion_threshold: float = 1e-4) -> int:
-        """Advance one step of ``dt``; returns how many vertices moved more than ``motion_threshold``
-        metres in it."""
+    def step(self, state: ClothState) -> None:
+        """Advance one step of ``dt``."""
         m, h = self.model, self.dt / self.substeps
         inv_h, lip = 1.0 / m.sdf_spacing, m.sdf_lipschitz
         for _ in range(self.substeps):
@@ -321,31 +326,34 @@ class ClothSolver:
                     EDGE_CLEARANCE * m.thickness, self.dp, self.hits)
             for post in self.post_collision_passes:
                 post(self, state)
-            self.moving = _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin,
-                                  inv_h, m.material.friction, h, motion_threshold * h / self.dt)
+            _finish(state.x, state.v, state.x_prev, self.push, m.sdf_values, m.sdf_origin, inv_h, m.material.friction, h)
             self.time += h
         if self.hash is not None:
             self.hash.check()
         self.steps += 1
-        return self.moving
 
-    def run(self, state: ClothState, max_steps: int = 600, motion_threshold: float = 1e-4,
-            static_fraction: float = 0.99, static_steps: int = 3,
+    def run(self, state: ClothState, max_steps: int = 600, motion_threshold: float = STATIC_THRESHOLD,
+            static_fraction: float = STATIC_FRACTION, static_steps: int = STATIC_STEPS,
             on_step: Callable[[int, ClothState], None] | None = None) -> DrapeResult:
-        """Step until static — at least ``static_fraction`` of the vertices move less than
-        ``motion_threshold`` m per step, for ``static_steps`` steps in a row, once the seams are
-        closed — or until ``max_steps``. ``on_step(step, state)`` is called after every step."""
-        start, calm = time.perf_counter(), 0
+        """Step until static — once the seams are closed, at least ``static_fraction`` of the vertices
+        have moved less than ``motion_threshold`` m per step over the last ``static_steps`` steps of
+        this run, net (their displacement over those steps under ``static_steps * motion_threshold``)
+        — or until ``max_steps``. ``on_step(step, state)`` is called after every step."""
+        start = time.perf_counter()
         stopped_by = "step_limit"
+        window: deque[np.ndarray] = deque(maxlen=static_steps + 1)
+        window.append(state.x.to_numpy())
         bar = tqdm(total=max_steps, desc="drape", unit="step", disable=not sys.stderr.isatty())
         for k in range(max_steps):
-            moving = self.step(state, motion_threshold)
+            self.step(state)
             bar.update()
             if on_step is not None:
                 on_step(k, state)
-            calm = calm + 1 if moving <= (1.0 - static_fraction) * self.model.n else 0
-            if calm >= static_steps and self.seam_scale() == 0.0:
-                stopped_by = "static"
-                break
+            window.append(state.x.to_numpy())
+            if len(window) > static_steps and self.seam_scale() == 0.0:
+                moved = np.linalg.norm(window[-1] - window[0], axis=1) > static_steps * motion_threshold
+                if np.count_nonzero(moved) <= (1.0 - static_fraction) * self.model.n:
+                    stopped_by = "static"
+                    break
         bar.close()
         return DrapeResult(self.steps, stopped_by, self.time, time.perf_counter() - start)
