@@ -63,5 +63,6 @@ def main() -> None:
     print(f"JIT (first - second, the step counts' difference at the second's s/step): {jit:.1f} s; "
           f"target {TARGET_S:.0f} s for the first run -> {'ok' if first['total_s'] <= TARGET_S else 'OVER'}")
 
+
 if __name__ == "__main__":
     main()

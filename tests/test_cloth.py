@@ -67,6 +67,14 @@ def test_square_drapes_on_sphere_and_stops_static(sphere, tmp_path):
     assert back.visual.vertex_colors.shape == (len(x), 4)
 
 
+def test_a_cloth_gone_nan_is_not_static(sphere):
+    v, t = square(5, 0.2, RADIUS + 0.05)
+    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(len(v)), np.zeros(len(v)), sphere)
+    state = ClothState(model, velocities=np.full((len(v), 3), np.nan))
+    result = ClothSolver(model, substeps=2, iterations=2, self_collision=False).run(state, max_steps=50)
+    assert np.isnan(state.positions()).all() and result.stopped_by == "step_limit" and result.steps == 50
+
+
 def test_two_squares_sewn_along_an_edge_close_the_seam(sphere):
     left, t = square(11, 0.2, RADIUS + 0.03, x0=-0.12)
     right, _ = square(11, 0.2, RADIUS + 0.03, x0=0.12)

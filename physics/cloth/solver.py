@@ -351,7 +351,7 @@ class ClothSolver:
                 on_step(k, state)
             window.append(state.x.to_numpy())
             if len(window) > static_steps and self.seam_scale() == 0.0:
-                moved = np.linalg.norm(window[-1] - window[0], axis=1) > static_steps * motion_threshold
+                moved = ~(np.linalg.norm(window[-1] - window[0], axis=1) <= static_steps * motion_threshold)  # NaN moved
                 if np.count_nonzero(moved) <= (1.0 - static_fraction) * self.model.n:
                     stopped_by = "static"
                     break
