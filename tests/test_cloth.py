@@ -369,3 +369,30 @@ def test_kernels_reusing_their_argument_set_up_compute_what_taichi_launches_comp
         np.testing.assert_array_equal(out_bound.to_numpy(), out_plain.to_numpy())
         del x, grid, ids, out_bound, out_plain
     assert _bound_scatter.reused == 6  # 12 calls, 3 sets of arrays, 2 values of the template each
+
+
+def band(rest_radius: float, radius: float, y: float, rows: int, cols: int, height: float = 0.05):
+    """A tube of cloth (``rows`` × ``cols`` vertices, ``height`` m) at ``radius`` (m) round the y axis from
+    height ``y``, its rest shape the same tube at ``rest_radius``."""
+    a = np.linspace(0.0, 2 * np.pi, cols, endpoint=False)
+    ring = np.column_stack([np.cos(a), np.zeros(cols), np.sin(a)])
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    nxt = np.roll(idx, -1, axis=1)
+    a0, b0, c0, d0 = idx[:-1].ravel(), nxt[:-1].ravel(), nxt[1:].ravel(), idx[1:].ravel()
+    return ([np.concatenate([r * ring + [0.0, y + dy, 0.0] for dy in np.linspace(0.0, height, rows)])
+             for r in (radius, rest_radius)] + [np.concatenate([np.column_stack([a0, b0, c0]), np.column_stack([a0, c0, d0])])])
+
+
+def test_a_band_stretched_round_a_pole_is_held_up_by_friction():
+    """A fine band (5 mm edges) 10 % short of a vertical pole's girth, round it: its tension presses it
+    on the pole, and the friction of those pushes, summed over the substep's sweeps, holds it against
+    gravity. With the largest push alone it slid 9 cm in 60 steps."""
+    h, r, thickness = 0.01, 0.1, 0.003
+    x, y, z = np.meshgrid(*(np.arange(-0.2, 0.2 + h / 2, h),) * 3, indexing="ij")
+    pole = SDF(np.full(3, -0.2), h, (np.sqrt(x**2 + z**2) - r).astype(np.float32))
+    v, rest, t = band(0.9 * (r + thickness), r + thickness, 0.05, rows=12, cols=128)
+    n = len(v)
+    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(n), np.zeros(n), pole, rest=rest, thickness=thickness)
+    state = ClothState(model)
+    ClothSolver(model, substeps=40, iterations=2, self_collision=False).run(state, max_steps=60, static_fraction=2.0)
+    assert 0.05 - state.positions()[:, 1].min() < 0.01

@@ -73,9 +73,9 @@ def project_out(grid: ti.template(), origin: ti.template(), inv_h, lip, thicknes
 def settle(x: ti.template(), dp: ti.template(), hits: ti.template(), push: ti.template(), grid: ti.template(),
            origin: ti.template(), inv_h, lip, near: ti.template(), thickness):
     """Each vertex with ``hits`` moved by the mean ``dp / hits`` of its summed corrections, then out of
-    the body (``project_out``), its largest push this substep kept in ``push``."""
+    the body (``project_out``), the push added to its pushes this substep in ``push`` (up to ``thickness``)."""
     for i in range(x.shape[0]):
         if hits[i] > 0.0:
             out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + dp[i] / hits[i])
             x[i] = out.xyz
-            push[i] = ti.max(push[i], out.w)
+            push[i] = ti.min(push[i] + out.w, thickness)

@@ -11,6 +11,14 @@ ends outside); then the seams projected once more on their own, without mass spl
 under load holds; then the ``post_collision_passes`` (the hook for the semantic layering); then Coulomb
 friction against the body and the velocity update. Units: metres, seconds, kilograms.
 
+Friction against the body limits a vertex's slide in a substep to ``friction`` times the sum of its
+pushes out of the body in that substep (each sweep's, each correction's: the normal impulse its
+contacts took), the sum at most the cloth's thickness. A waistband held up by its tension is pulled
+into the body a little by each sweep and pushed out again; with the largest push alone it got one
+sweep's friction, and a 1 cm drape carried on from a 3 cm one slid off the hips (README, Dressing).
+Without the cap, cloth pushed out by millimetres while its seams closed stuck where it was, and two
+GarmentCode patterns on the mean body ended with edges through it.
+
 Sewing stages: the seams of the lowest layer close first, those of each layer over it a little later
 (``STAGE_LAG``), as a body is dressed garment by garment, so that an outer sleeve closes round an inner
 one already sewn, not through its closing seam (``ClothModel.seam_stages``). Each stage's ramp is
@@ -105,7 +113,7 @@ def _project(x: V3, inv_mass: F1, push: F1,
             dp += vb_coef[e] * imp_b[vb_con[e]]
         out = project_out(grid, origin, inv_h, lip, thickness, near, i, x[i] + inv_mass[i] * dp)
         x[i] = out.xyz
-        push[i] = ti.max(push[i], out.w)
+        push[i] = ti.min(push[i] + out.w, thickness)
 
 
 @kernel
@@ -210,7 +218,7 @@ def _limits(x: V3, inv_mass: F1, push: F1, dist_idx: I2, dist_rest: F1, dist_sea
 def _finish(x: V3, v: V3, x_prev: V3, push: F1, grid: GRID, origin: ORIGIN, inv_h: ti.f32,
             friction: ti.f32, dt: ti.f32):
     for i in range(x.shape[0]):
-        if push[i] > 0.0:  # Coulomb friction: tangential motion limited by friction * normal push
+        if push[i] > 0.0:  # Coulomb friction: tangential motion limited by friction * the substep's normal pushes
             g = body_distance(grid, origin, inv_h, x[i]).xyz
             if g.norm() > 1e-9:
                 n = g.normalized()
