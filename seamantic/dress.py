@@ -34,6 +34,7 @@ from physics.intersections import cloth_intersections, layer_violation_pct
 from physics.layering import SemanticLayering
 from physics.metrics import edges_through_body, has_nan, kinetic_energy, penetration_percent, seam_gap_p95
 from physics.placement import PlacedGarment, place_outfit
+from physics.refine import pattern_map, refine, thinned
 from physics.render import BODY_COLOUR, render_views
 from physics.sdf import SDF
 from physics.untangle import Untangling
@@ -56,6 +57,13 @@ UNTANGLE_EVERY = 10
 """Substeps between the looks for crossings between layers that the contacts then pull back through
 (``physics.untangle``): each look costs about as much as the layering pass's feature search."""
 
+COARSE_EDGE_LENGTH = 0.03
+"""Metres: a drape at a shorter edge length starts at this one, and carries on from it on the finer
+meshes (``physics.refine``)."""
+COARSE_SETTLE = 15
+"""Steps that a coarse start drapes under gravity once the seams are sewn, before the fine meshes take
+over: the fall is over by then (Fig. 4 at 3 cm: 0.7 mJ of kinetic energy after 10, 0.3 after 20)."""
+
 Metric = Callable[[ClothModel, np.ndarray], dict[str, float]]
 """A drape metric: named values of the model at positions (n, 3, metres)."""
 
@@ -69,7 +77,9 @@ class DressResult:
     the patterns were scaled by (``length``, and ``girth`` per ``garment/pattern``; None when not
     graded), the step the outfit's order ``switched_at`` (None: it did not), the places where a
     garment had too little girth over the one under it for the cloth's thickness (``tight``, see
-    ``physics.ease``; found at the pre-positioning), and the files written."""
+    ``physics.ease``; found at the pre-positioning), the ``stages`` (one dict per mesh resolution the
+    drape ran at: ``edge_length`` m, ``vertices``, and its ``first_step`` and ``last_step``), and the
+    files written."""
 
     outfit: str
     body: str
@@ -88,12 +98,13 @@ class DressResult:
     grade: dict | None = None
     switched_at: int | None = None
     tight: list[Tight] = field(default_factory=list)
+    stages: list[dict] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
 
     def summary(self) -> dict:
         """The final numbers, as ``seamantic dress --json`` prints them."""
         keys = ("outfit", "body", "steps", "stopped_by", "seconds", "wall_s", "penetrating_vertices_pct",
-                "seam_gap_p95_mm", "nan", "edges_through_body", "grade", "switched_at")
+                "seam_gap_p95_mm", "nan", "edges_through_body", "grade", "switched_at", "stages")
         return {**{k: getattr(self, k) for k in keys}, **self.extra,
                 "tight_layers": [str(t) for t in self.tight], "files": [str(p) for p in self.files]}
 
@@ -181,13 +192,42 @@ def _switch_layers(model: ClothModel, solver: ClothSolver, layer: np.ndarray, se
                 check.max_move = 0.5 * model.thickness
 
 
+@dataclass
+class _Stage:
+    """One resolution of a drape: the placed garments meshed at ``edge_length`` m, as one cloth, with
+    its model, solver and state."""
+
+    edge_length: float
+    placed: dict[str, PlacedGarment]
+    cloth: _Cloth
+    model: ClothModel
+    solver: ClothSolver
+    state: ClothState
+
+    def refined(self, placed: dict[str, PlacedGarment]) -> tuple[np.ndarray, np.ndarray]:
+        """This stage's positions and velocities (n, 3) carried onto the vertices of ``placed``, the
+        same garments meshed anew (``physics.refine``)."""
+        x, v, parts, start = self.state.positions(), self.state.velocities(), [], 0
+        for name, pg in self.placed.items():
+            ids, weights = pattern_map(pg.mesh, placed[name].mesh)
+            parts.append((refine(x[start:], ids, weights), refine(v[start:], ids, weights)))
+            start += len(pg.positions)
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def summary(self, first_step: int) -> dict:
+        """The stage's edge length (m), vertices and steps, as ``DressResult.stages`` lists them."""
+        return {"edge_length": self.edge_length, "vertices": self.model.n, "first_step": first_step,
+                "last_step": self.solver.steps}
+
+
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
           edge_length: float = 0.01, material: str = "cotton", max_steps: int = 400,
           semantic: bool = True, arch: str = "cpu", reproducible: bool = False,
           progress: Callable[[int, dict], None] | None = None, substeps: int = 40, iterations: int = 2,
           self_collision: bool = True, layering_every: int = LAYERING_EVERY,
           edge_contacts: str = "garments", metrics: Sequence[Metric] = (layering_metrics,),
-          metrics_every: int = 1, grade: bool = True, switch_at: int | None = None) -> DressResult:
+          metrics_every: int = 1, grade: bool = True, switch_at: int | None = None,
+          coarse_edge_length: float | None = COARSE_EDGE_LENGTH) -> DressResult:
     """Dress a body with an outfit (see ``load_outfit``) and drape it until static or ``max_steps``.
 
     The body is ``body`` (``mannequin:S|M|XL|mean|mean_apart`` or an .obj file), else the outfit's,
@@ -195,7 +235,12 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     graded to the body (``dressed_garments``). Garments are meshed at ``edge_length`` metres,
     pre-positioned with the reasoner's pattern layers and simulated with ``substeps`` × ``iterations``
     per step of 1/60 s, on Taichi's ``arch`` (``reproducible``: one CPU thread, IEEE arithmetic, the
-    same result bit for bit on every run; see ``physics.cloth.init``);
+    same result bit for bit on every run; see ``physics.cloth.init``).
+    Where ``coarse_edge_length`` (m; None: never) is longer than ``edge_length``, the drape starts on
+    meshes of that edge length: the seams close and the cloth falls there, on a ninth of the vertices
+    of 1 cm meshes at 3 cm, and ``COARSE_SETTLE`` steps after the seams are sewn the drape carries on,
+    step count and clock going on, on the ``edge_length`` meshes (``physics.refine``), which then
+    settle their detail. ``stages`` in the result says which steps ran at which edge length.
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
     while it finds the layering clean), and the cloth contacts between layers that do not interleave
     there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``), and
@@ -214,6 +259,8 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         raise InputError(f"edge length must be positive, got {edge_length} m")
     if max_steps < 1:
         raise InputError(f"the step limit must be at least 1, got {max_steps}")
+    if coarse_edge_length is not None and not coarse_edge_length > 0:
+        raise InputError(f"the coarse edge length must be positive, got {coarse_edge_length} m")
     fabric = cloth_material(material)
     outfit = load_outfit(outfit_or_garment)
     if switch_at is not None and (outfit.switch is None or switch_at < 1):
@@ -224,54 +271,76 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     person, hulls, sdf = body_scene(spec)
     garments, graded = dressed_garments(outfit, spec, grade)
     layers = outfit_layers(outfit)
-    placed = place_outfit(garments, person, hulls, layers, edge_length=edge_length, sdf=sdf)
-    cloth = _Cloth.of(placed)
-    model = ClothModel(cloth.vertices, cloth.triangles, cloth.seam_pairs, cloth.garment_id,
-                       cloth.layer(layers), sdf, material=fabric, rest=cloth.rest,
-                       thickness=thickness(edge_length), name=outfit.path)
-    layered = semantic and len(np.unique(model.layers())) > 1  # one layer: nothing to order
-    passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every),
-              Untangling(model, every=UNTANGLE_EVERY)] if layered else []
-    solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
-                         self_collision=self_collision, post_collision_passes=passes, edge_edge=edge_contacts)
-    if layered and solver.hash is not None:  # the semantic contacts: layers order the garments kept apart
-        solver.hash.layered = "apart"
-    state = ClothState(model)
+    after = None if outfit.switch is None else outfit_layers(  # checked before the run
+        dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None))
+    switched_at = None
+    layered = semantic and len({layers.get((g, p), 0) for g, gf in garments.items() for p in gf.panels}) > 1
+
+    def stage(length: float, before: _Stage | None) -> _Stage:
+        """The outfit meshed at ``length`` m: pre-positioned, or carried on from ``before``."""
+        placed = place_outfit(garments, person, hulls, layers, edge_length=length, sdf=sdf)
+        cloth = _Cloth.of(placed)
+        x, v = (cloth.vertices, None) if before is None else before.refined(placed)
+        if before is not None:  # the layers, stacked at the coarse thickness, in to the fine one
+            reach = (1 + len(set(layers.values()))) * before.model.thickness
+            x = thinned(x, sdf, before.model.thickness, thickness(length), reach)
+        model = ClothModel(x, cloth.triangles, cloth.seam_pairs, cloth.garment_id, cloth.layer(layers), sdf,
+                           material=fabric, rest=cloth.rest, thickness=thickness(length), name=outfit.path)
+        passes = [SemanticLayering(model, every=layering_every, clean_every=2 * layering_every),
+                  Untangling(model, every=UNTANGLE_EVERY)] if layered else []
+        solver = ClothSolver(model, substeps=substeps, iterations=iterations, gravity=(0.0, 0.0, 0.0),
+                             self_collision=self_collision, post_collision_passes=passes, edge_edge=edge_contacts)
+        if layered and solver.hash is not None:  # the semantic contacts: layers order the garments kept apart
+            solver.hash.layered = "apart"
+        if before is not None:  # the same run goes on: its clock, step count, gravity and order
+            solver.time, solver.steps, solver.gravity = before.solver.time, before.solver.steps, before.solver.gravity
+            if switched_at is not None:
+                _switch_layers(model, solver, cloth.layer(after), layered)
+        return _Stage(length, placed, cloth, model, solver, ClothState(model, x, v))
+
+    def switch(st: _Stage) -> None:
+        nonlocal switched_at
+        _switch_layers(st.model, st.solver, st.cloth.layer(after), layered)
+        switched_at = st.solver.steps
+
+    coarse = coarse_edge_length is not None and coarse_edge_length > edge_length and max_steps > 1
+    current = stage(coarse_edge_length if coarse else edge_length, None)
+    # sew without gravity until the seams are closed, then drape; the switch changes the layers
+    sewn = math.ceil(current.solver.seam_ramp / current.solver.dt)
+    events = [(sewn, lambda st: setattr(st.solver, "gravity", GRAVITY))]
+    if outfit.switch is not None:
+        events.append((outfit.switch.at_step if switch_at is None else switch_at, switch))
+    events = sorted((e for e in events if e[0] < max_steps), key=lambda e: e[0])
+    ends = [(coarse_edge_length, min(sewn + COARSE_SETTLE, max_steps - 1))] if coarse else []
     frames: list[dict] = []
+    stages: list[dict] = []
+    wall = 0.0
 
     def record(_: int, state: ClothState) -> None:
-        step = solver.steps
+        step = current.solver.steps
         if step % metrics_every == 0:
-            frames.append(_frame(model, state, step, metrics))
+            frames.append(_frame(current.model, state, step, metrics))
             if progress is not None:
                 progress(step, frames[-1])
 
-    # sew without gravity until the seams are closed, then drape; the switch changes the layers
-    events = [(math.ceil(solver.seam_ramp / solver.dt), lambda: setattr(solver, "gravity", GRAVITY))]
-    switched_at = None
-    if outfit.switch is not None:
-        switched = dataclasses.replace(outfit, dressed_after=outfit.switch.dressed_after, switch=None)
-        after = cloth.layer(outfit_layers(switched))  # checked before the run
-
-        def switch() -> None:
-            nonlocal switched_at
-            _switch_layers(model, solver, after, layered)
-            switched_at = solver.steps
-
-        events.append((outfit.switch.at_step if switch_at is None else switch_at, switch))
-    wall = 0.0
-    for at, event in sorted(events, key=lambda e: e[0]):
-        if at >= max_steps:
-            break
-        if at > solver.steps:  # no static stop before an event: static_steps beyond the segment
-            wall += solver.run(state, at - solver.steps, static_steps=at - solver.steps + 1,
-                               on_step=record).wall_s
-        event()
-    run = solver.run(state, max_steps - solver.steps, on_step=record)
-    run.wall_s += wall
+    for i, (length, end) in enumerate([*ends, (edge_length, max_steps)]):
+        first = current.solver.steps
+        if i:
+            current = stage(length, current)
+        solver, state = current.solver, current.state
+        while events and events[0][0] < end:
+            at, event = events.pop(0)
+            if at > solver.steps:  # no static stop before an event: static_steps beyond the segment
+                wall += solver.run(state, at - solver.steps, static_steps=at - solver.steps + 1, on_step=record).wall_s
+            event(current)
+        run = solver.run(state, end - solver.steps, on_step=record)
+        wall += run.wall_s
+        stages.append(current.summary(first))
+    run.wall_s = wall
+    model, cloth = current.model, current.cloth
     if not frames or frames[-1]["step"] != run.steps:
-        frames.append(_frame(model, state, run.steps, metrics))
-    x = state.positions()
+        frames.append(_frame(model, current.state, run.steps, metrics))
+    x = current.state.positions()
     final = frames[-1]
     bad = has_nan(x)
     layer = model.layers()
@@ -282,7 +351,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
         {k: v for k, v in final.items() if k not in _BASE}, frames,
         {name: x[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
         {name: layer[cloth.garment_id == gid] for gid, name in enumerate(cloth.names)},
-        graded, switched_at, tight_layers(placed, hulls, model.thickness))
+        graded, switched_at, tight_layers(current.placed, hulls, model.thickness), stages)
     if out is not None:
         result.files = _write(Path(out), result, model, x, cloth.names, person)
     return result

@@ -145,6 +145,7 @@ def test_command_writes_meshes_metrics_and_picture(tmp_path, capsys):
     (["no-such-outfit"], "no-such-outfit: no such outfit or garment file"),
     (["skirt", "--material", "silk"], "unknown material 'silk'"),
     (["skirt", "--edge-length", "0"], "edge length must be positive"),
+    (["skirt", "--coarse-edge-length", "-0.03"], "the coarse edge length must be positive, got -0.03 m"),
     (["skirt", "--body", "nobody.obj"], "nobody.obj: not a body"),
     (["fig4", "--switch-at", "5"], "fig4.json: no order switch to move to step 5"),
     (["fig8", "--switch-at", "0"], "the switch step must be at least 1, got 0"),

@@ -23,6 +23,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--material", default="cotton", help=f"fabric preset: {', '.join(MATERIALS)} (default: %(default)s)")
     parser.add_argument("--edge-length", type=float, default=0.01, metavar="M",
                         help="triangle side of the cloth meshes, metres (default: %(default)s)")
+    parser.add_argument("--coarse-edge-length", type=float, default=0.03, metavar="M",
+                        help="where longer than --edge-length, start the drape on meshes of this edge length and "
+                             "carry it on at --edge-length once the seams are sewn (0: no coarse start; "
+                             "default: %(default)s)")
     parser.add_argument("--max-steps", type=int, default=400, metavar="N",
                         help="step limit, 1/60 s each (default: %(default)s)")
     parser.add_argument("--switch-at", type=int, metavar="N",
@@ -45,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or Path("seamantic-out") / f"dress-{Path(args.outfit).stem}"
     result = dress(args.outfit, args.body, out, edge_length=args.edge_length, material=args.material,
                    max_steps=args.max_steps, semantic=args.semantic, arch=args.arch, reproducible=args.reproducible,
-                   grade=args.grade, edge_contacts=args.edge_contacts, switch_at=args.switch_at)
+                   grade=args.grade, edge_contacts=args.edge_contacts, switch_at=args.switch_at,
+                   coarse_edge_length=args.coarse_edge_length or None)
     summary = result.summary()
     for tight in result.tight:
         print(f"warning: {tight}", file=sys.stderr)
