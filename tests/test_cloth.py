@@ -394,5 +394,6 @@ def test_a_band_stretched_round_a_pole_is_held_up_by_friction():
     n = len(v)
     model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(n), np.zeros(n), pole, rest=rest, thickness=thickness)
     state = ClothState(model)
-    ClothSolver(model, substeps=40, iterations=2, self_collision=False).run(state, max_steps=60, static_fraction=2.0)
+    solver = ClothSolver(model, substeps=40, iterations=2, self_collision=False)
+    solver.run(state, max_steps=60, static_fraction=2.0)  # a fraction over 1: never static, all 60 steps
     assert 0.05 - state.positions()[:, 1].min() < 0.01
