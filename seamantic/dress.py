@@ -42,6 +42,13 @@ from seamantic.pipeline import DEFAULT_BODY, DRESS_BODY, Layers, load_outfit, ly
 
 GRAVITY = (0.0, -9.81, 0.0)
 """m/s², switched on once the seams are sewn."""
+SETTLE_DAMPING = 24.0
+"""1/s: the velocities' decay rate of meshes finer than ``COARSE_EDGE_LENGTH`` once the fall is over
+(``COARSE_SETTLE`` steps after the sewing, where a coarse start hands over): a drape seeks the rest
+state, not the way there, and at the fabrics' own 4/s the hanging parts of Fig. 4 at 1 cm (trouser legs,
+the shirt's hem) took some 60 steps more to be still (README, Dressing). Coarser drapes keep the
+fabric's: from the sewing on, it left Fig. 8's garments crossed at the waist after their order
+reversed in 4 of 16 runs, none of 24 before."""
 SDF_SPACING = 0.01
 """Grid spacing of the body's signed distance field, metres."""
 
@@ -215,9 +222,11 @@ class _Stage:
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def summary(self, first_step: int) -> dict:
-        """The stage's edge length (m), vertices and steps, as ``DressResult.stages`` lists them."""
+        """The stage's edge length (m), vertices, steps and damping at its end (1/s), as
+        ``DressResult.stages`` lists them."""
+        damping = self.model.material.damping if self.solver.damping is None else self.solver.damping
         return {"edge_length": self.edge_length, "vertices": self.model.n, "first_step": first_step,
-                "last_step": self.solver.steps}
+                "last_step": self.solver.steps, "damping": damping}
 
 
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,
@@ -240,7 +249,9 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     meshes of that edge length: the seams close and the cloth falls there, on a ninth of the vertices
     of 1 cm meshes at 3 cm, and ``COARSE_SETTLE`` steps after the seams are sewn the drape carries on,
     step count and clock going on, on the ``edge_length`` meshes (``physics.refine``), which then
-    settle their detail. ``stages`` in the result says which steps ran at which edge length.
+    settle their detail, at ``SETTLE_DAMPING`` (so do meshes finer than ``COARSE_EDGE_LENGTH`` without
+    a coarse start, from ``COARSE_SETTLE`` steps after the sewing), until an order switch. ``stages``
+    in the result says which steps ran at which edge length, and the damping at each one's end.
     ``semantic`` adds the semantic layering pass (every ``layering_every``-th substep, half as often
     while it finds the layering clean), and the cloth contacts between layers that do not interleave
     there (``ClothModel.layer_span``) take their sides from the layers (``SpatialHash.layered``), and
@@ -294,6 +305,7 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
             solver.hash.layered = "apart"
         if before is not None:  # the same run goes on: its clock, step count, gravity and order
             solver.time, solver.steps, solver.gravity = before.solver.time, before.solver.steps, before.solver.gravity
+            solver.damping = None if switched_at is not None else SETTLE_DAMPING
             if switched_at is not None:
                 _switch_layers(model, solver, cloth.layer(after), layered)
         return _Stage(length, placed, cloth, model, solver, ClothState(model, x, v))
@@ -301,13 +313,20 @@ def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = No
     def switch(st: _Stage) -> None:
         nonlocal switched_at
         _switch_layers(st.model, st.solver, st.cloth.layer(after), layered)
+        st.solver.damping = None  # into the new order at the fabric's own
         switched_at = st.solver.steps
+
+    def settle(st: _Stage) -> None:
+        if switched_at is None:
+            st.solver.damping = SETTLE_DAMPING
 
     coarse = coarse_edge_length is not None and coarse_edge_length > edge_length and max_steps > 1
     current = stage(coarse_edge_length if coarse else edge_length, None)
     # sew without gravity until the seams are closed, then drape; the switch changes the layers
     sewn = math.ceil(current.solver.seam_ramp / current.solver.dt)
     events = [(sewn, lambda st: setattr(st.solver, "gravity", GRAVITY))]
+    if not coarse and edge_length < COARSE_EDGE_LENGTH:
+        events.append((sewn + COARSE_SETTLE, settle))
     if outfit.switch is not None:
         events.append((outfit.switch.at_step if switch_at is None else switch_at, switch))
     events = sorted((e for e in events if e[0] < max_steps), key=lambda e: e[0])

@@ -123,6 +123,21 @@ def test_denim_sags_less_than_knit(sphere):
     assert sag["denim"] < sag["knit"] - 0.005
 
 
+def test_a_falling_cloth_reaches_the_terminal_velocity_of_its_damping(sphere):
+    """Beside the body, a cloth falls at g / damping once the damping has had time: the material's
+    (cotton, 4/s), or the solver's where it is set."""
+    v, t = square(5, 0.1, 0.3, x0=1.0)
+    n = len(v)
+    model = ClothModel(v, t, np.zeros((0, 2)), np.zeros(n), np.zeros(n), sphere)
+    for damping, expected in ((None, 9.81 / 4.0), (24.0, 9.81 / 24.0)):
+        state = ClothState(model)
+        solver = ClothSolver(model, substeps=10, iterations=2, self_collision=False, damping=damping)
+        for _ in range(150):
+            solver.step(state)
+        speed = -state.velocities()[:, 1]
+        assert speed == pytest.approx(np.full(n, expected), rel=0.01)
+
+
 def test_stacked_cloths_do_not_pass_through_each_other(sphere):
     lower, t = square(17, 0.4, RADIUS + 0.02)
     upper, _ = square(17, 0.4, RADIUS + 0.035)

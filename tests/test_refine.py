@@ -9,7 +9,7 @@ from kb.garmentcode import load_garment_file
 from kb.library import library_garments
 from physics.meshing import mesh_garment
 from physics.refine import pattern_map, refine
-from seamantic.dress import dress
+from seamantic.dress import COARSE_SETTLE, SETTLE_DAMPING, dress
 from seamantic.scenarios import garment_mesh
 
 
@@ -52,6 +52,7 @@ def test_a_drape_started_coarse_carries_on_and_ends_on_the_fine_meshes():
     result = dress("fig4", edge_length=0.03, max_steps=60, coarse_edge_length=0.05, metrics_every=10)
     coarse, fine = result.stages
     assert (coarse["edge_length"], fine["edge_length"]) == (0.05, 0.03)
+    assert (coarse["damping"], fine["damping"]) == (4.0, SETTLE_DAMPING)  # cotton's, then the settling's
     # the fine meshes take over 15 steps after the seams are sewn (step 30), or once the coarse drape is static
     assert coarse["first_step"] == 0 and 40 <= coarse["last_step"] == fine["first_step"] <= 45
     assert fine["last_step"] == result.steps == 60 and result.seconds == pytest.approx(1.0)
@@ -62,6 +63,13 @@ def test_a_drape_started_coarse_carries_on_and_ends_on_the_fine_meshes():
     assert not result.nan and result.penetrating_vertices_pct <= 1.0 and result.edges_through_body == 0
     assert result.seam_gap_p95_mm < 3.0
     assert result.extra["cloth_intersections"] == 0 and result.extra["layer_violation_pct"] <= 0.5
+
+
+def test_a_fine_drape_without_a_coarse_start_settles_at_the_settling_damping():
+    """From ``COARSE_SETTLE`` steps after the sewing (step 30) on."""
+    for steps, damping in ((30 + COARSE_SETTLE, 4.0), (31 + COARSE_SETTLE, SETTLE_DAMPING)):
+        stages = dress("skirt", edge_length=0.025, max_steps=steps, self_collision=False, coarse_edge_length=None).stages
+        assert [(s["edge_length"], s["damping"]) for s in stages] == [(0.025, damping)]
 
 
 def test_no_coarse_start_at_or_below_the_coarse_edge_length():

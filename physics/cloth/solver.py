@@ -251,7 +251,8 @@ class ClothSolver:
         dt: step (frame) length, s. ``substeps`` XPBD substeps per step, ``iterations`` Jacobi
             sweeps per substep.
         gravity: m/s². ``seam_ramp``: seconds within which seam gaps close, stage by stage (module
-            docstring).
+            docstring). ``damping``: 1/s, the velocities' decay rate (None: the material's); both
+            settable between steps.
         self_collision: cloth–cloth and self contacts through the spatial hash. ``edge_edge``: which
             edges its edge–edge contacts check (``physics.cloth.collision.EDGE_MODES``).
         relaxation: over-relaxation of the Jacobi distance-constraint sweeps (1 = none).
@@ -262,8 +263,9 @@ class ClothSolver:
     def __init__(self, model: ClothModel, dt: float = 1 / 60, substeps: int = 10, iterations: int = 10,
                  gravity: tuple[float, float, float] = (0.0, -9.81, 0.0), seam_ramp: float = 0.5,
                  self_collision: bool = True, post_collision_passes: list[PostCollisionPass] | None = None,
-                 relaxation: float = 1.5, edge_edge: str | None = "garments"):
+                 relaxation: float = 1.5, edge_edge: str | None = "garments", damping: float | None = None):
         self.relaxation = float(relaxation)
+        self.damping = damping
         self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
         self._gravity = ti.Vector.ndarray(3, ti.f32, 1)
         self.gravity = gravity
@@ -315,7 +317,7 @@ class ClothSolver:
         inv_h, lip = 1.0 / m.sdf_spacing, m.sdf_lipschitz
         for _ in range(self.substeps):
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
-                     self._gravity, h, m.material.damping)
+                     self._gravity, h, m.material.damping if self.damping is None else self.damping)
             ramp, lag = self.stage_ramp()
             for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
