@@ -43,12 +43,12 @@ from seamantic.pipeline import DEFAULT_BODY, DRESS_BODY, Layers, load_outfit, ly
 GRAVITY = (0.0, -9.81, 0.0)
 """m/s², switched on once the seams are sewn."""
 SETTLE_DAMPING = 24.0
-"""1/s: the velocities' decay rate of meshes finer than ``COARSE_EDGE_LENGTH`` once the fall is over
-(``COARSE_SETTLE`` steps after the sewing, where a coarse start hands over): a drape seeks the rest
-state, not the way there, and at the fabrics' own 4/s the hanging parts of Fig. 4 at 1 cm (trouser legs,
-the shirt's hem) took some 60 steps more to be still (README, Dressing). Coarser drapes keep the
-fabric's: from the sewing on, it left Fig. 8's garments crossed at the waist after their order
-reversed in 4 of 16 runs, none of 24 before."""
+"""1/s: the velocities' decay rate once the fall is over, of the meshes a coarse start hands over to and
+of drapes finer than ``COARSE_EDGE_LENGTH`` without one (from ``COARSE_SETTLE`` steps after the sewing,
+where a coarse start hands over): a drape seeks the rest state, not the way there, and at the fabrics'
+own 4/s the hanging parts of Fig. 4 at 1 cm (trouser legs, the shirt's hem) took some 60 steps more to
+be still (README, Dressing). Coarser drapes keep the fabric's: from the sewing on, it left Fig. 8's
+garments crossed at the waist after their order reversed in 4 of 16 runs, none of 24 before."""
 SDF_SPACING = 0.01
 """Grid spacing of the body's signed distance field, metres."""
 
@@ -85,8 +85,8 @@ class DressResult:
     graded), the step the outfit's order ``switched_at`` (None: it did not), the places where a
     garment had too little girth over the one under it for the cloth's thickness (``tight``, see
     ``physics.ease``; found at the pre-positioning), the ``stages`` (one dict per mesh resolution the
-    drape ran at: ``edge_length`` m, ``vertices``, and its ``first_step`` and ``last_step``), and the
-    files written."""
+    drape ran at: ``edge_length`` m, ``vertices``, its ``first_step`` and ``last_step``, and the
+    ``damping`` (1/s) at its end), and the files written."""
 
     outfit: str
     body: str
