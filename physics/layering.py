@@ -57,7 +57,7 @@ from physics.cloth import ClothModel, ClothState
 from physics.cloth.body_field import GRID, ORIGIN, body_distance
 from physics.cloth.collision import SpatialHash, closest_on_triangle, layers_apart
 from physics.cloth.edges import closest_on_segments
-from physics.cloth.grid import bucket_of, cell_of
+from physics.cloth.grid import box_cells, bucket_of
 from physics.cloth.launch import kernel
 from physics.cloth.ndarrays import F1, F4, I1, I2, I3, V3
 from physics.cloth.solver import ClothSolver
@@ -68,7 +68,7 @@ MODES = {"vertex": 1.0, "feature": 0.0, "both": 0.5}
 
 @kernel
 def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start: I1, entries: I1,
-                   layers: I1, inv_cell: ti.f32, rings: ti.i32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
+                   layers: I1, inv_cell: ti.f32, reach: ti.f32, radius: ti.f32, thickness: ti.f32,
                    max_move: ti.f32, grid: GRID, origin: ORIGIN, inv_h: ti.f32, sphere: F4, feature: I1, bary: V3,
                    shift: F1):
     """Per vertex: the closest other-layer feature within ``radius`` (triangle id, barycentrics) and
@@ -81,17 +81,18 @@ def _find_features(x: V3, tri: I3, layer: I1, tri_layer: I1, partner: I1, start:
         mid = (a + b + c) / 3.0
         sphere[t] = ti.math.vec4(mid, ti.max((a - mid).norm(), (b - mid).norm(), (c - mid).norm()))
     for i in range(x.shape[0]):
-        p, home, li = x[i], cell_of(x[i], inv_cell), layer[i]
+        p, li = x[i], layer[i]
         own = (1 << li) if li < 30 else 0  # the layers whose lists p passes over
         best, best_t, best_b = radius, -1, ti.math.vec3(0.0)
-        for dx in range(-rings, rings + 1):
-            for dy in range(-rings, rings + 1):
-                for dz in range(-rings, rings + 1):
-                    c = home + ti.math.ivec3(dx, dy, dz)
+        c_lo, c_hi, ok = box_cells(p, p, radius + reach, inv_cell)  # the cells a feature may be listed in (none: p not finite)
+        for cx in range(c_lo[0], c_hi[0] + 1 if ok else c_lo[0]):
+            for cy in range(c_lo[1], c_hi[1] + 1):
+                for cz in range(c_lo[2], c_hi[2] + 1):
+                    c = ti.math.ivec3(cx, cy, cz)
                     lo = ti.cast(c, ti.f32) * cell
-                    others = layers[bucket_of(c, size)] & ~own
-                    if others == 0 or ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
-                        continue  # only p's layer there (or none), or no triangle there can reach p
+                    if ti.max(lo - p, 0.0, p - lo - cell).norm() > radius + reach:
+                        continue  # no triangle listed there can reach p
+                    others = layers[bucket_of(c, size)] & ~own  # 0: only p's layer listed there, or none
                     key = 0
                     while key <= 30 and (others >> key) != 0:
                         if (others >> key) & 1:
@@ -251,10 +252,9 @@ class SemanticLayering:
             raise InputError("the layering pass belongs to another cloth model than this solver's")
         hashed = solver.hash or self._own_hash()
         hashed.build(state.x)  # the contacts are done with it (and its dp / hits) for this substep
-        rings = math.ceil((self.radius + hashed.reach) * hashed.inv_cell)
         inv_h = 1.0 / m.sdf_spacing
         _find_features(state.x, m.tri, m.layer, m.tri_layer, m.partner, hashed.start, hashed.entries,
-                       hashed.layers, hashed.inv_cell, rings, hashed.reach, self.radius, m.thickness, self.max_move,
+                       hashed.layers, hashed.inv_cell, hashed.reach, self.radius, m.thickness, self.max_move,
                        m.sdf_values, m.sdf_origin, inv_h, self.sphere, self.feature, self.bary, self.shift)
         body = (m.sdf_values, m.sdf_origin, inv_h)
         self.corrected = _corrections(state.x, m.inv_mass, m.tri, self.feature, self.bary, self.shift,
