@@ -224,9 +224,8 @@ class _Stage:
     def summary(self, first_step: int) -> dict:
         """The stage's edge length (m), vertices, steps and damping at its end (1/s), as
         ``DressResult.stages`` lists them."""
-        damping = self.model.material.damping if self.solver.damping is None else self.solver.damping
         return {"edge_length": self.edge_length, "vertices": self.model.n, "first_step": first_step,
-                "last_step": self.solver.steps, "damping": damping}
+                "last_step": self.solver.steps, "damping": self.solver.damping}
 
 
 def dress(outfit_or_garment: str, body: str | None = None, out: Path | None = None,

@@ -265,7 +265,7 @@ class ClothSolver:
                  self_collision: bool = True, post_collision_passes: list[PostCollisionPass] | None = None,
                  relaxation: float = 1.5, edge_edge: str | None = "garments", damping: float | None = None):
         self.relaxation = float(relaxation)
-        self.damping = damping
+        self._damping = damping
         self.model, self.dt, self.substeps, self.iterations = model, float(dt), int(substeps), int(iterations)
         self._gravity = ti.Vector.ndarray(3, ti.f32, 1)
         self.gravity = gravity
@@ -283,6 +283,15 @@ class ClothSolver:
         self.near.fill(ti.math.vec4(0.0, 0.0, 0.0, -1e30))
         self.n_seam = len(model.seam_pairs)
         self.dp, self.hits = ti.Vector.ndarray(3, ti.f32, model.n), ti.ndarray(ti.f32, model.n)
+
+    @property
+    def damping(self) -> float:
+        """1/s, the velocities' decay rate: the material's unless set; settable, None sets the material's back."""
+        return self.model.material.damping if self._damping is None else self._damping
+
+    @damping.setter
+    def damping(self, value: float | None) -> None:
+        self._damping = None if value is None else float(value)
 
     @property
     def gravity(self) -> tuple[float, float, float]:
@@ -317,7 +326,7 @@ class ClothSolver:
         inv_h, lip = 1.0 / m.sdf_spacing, m.sdf_lipschitz
         for _ in range(self.substeps):
             _predict(state.x, state.v, state.x_prev, m.inv_mass, self.lam_d, self.lam_b, self.push,
-                     self._gravity, h, m.material.damping if self.damping is None else self.damping)
+                     self._gravity, h, self.damping)
             ramp, lag = self.stage_ramp()
             for it in range(self.iterations):
                 _project(state.x, m.inv_mass, self.push,
